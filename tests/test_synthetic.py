@@ -223,3 +223,79 @@ def test_figure5_functions_draw_the_daily_series(campaign):
     assert np.allclose(offsets[:, 0], days["rh_percent"]) and len(offsets) == N_DAYS
     assert "[%]" in ax.get_xlabel()
     plt.close("all")
+
+
+def _frame_hash(frame: pd.DataFrame) -> str:
+    """First 16 hex digits of the SHA-256 of a table's column names, dtypes, index and values."""
+    digest = hashlib.sha256(repr([(c, str(t)) for c, t in frame.dtypes.items()]).encode())
+    digest.update(pd.util.hash_pandas_object(frame, index=True).to_numpy().tobytes())
+    return digest.hexdigest()[:16]
+
+
+#: simulate_days(seed, n, design) and one simulate_campaign as the code of 4b1288b made them
+#: (before simulate_days drew only the trains' days and axles and built one table): a faster
+#: generator must give byte-identical tables for the same seed.
+SIMULATE_DAYS_HASHES = {
+    "default-0-40": "03be5080a21065c5",
+    "default-0-365": "257fc47a7e0b9413",
+    "default-0-1096": "3522e7e14382ac63",
+    "default-7-40": "3fad29d8767e804f",
+    "default-7-365": "2da8799ce7176ee7",
+    "default-7-1096": "579b312689fe8c3c",
+    "default-1000-40": "3391eb2eca63ed40",
+    "default-1000-365": "685b519f1408df78",
+    "default-1000-1096": "f3fabe6cd034a667",
+    "scatter3-0-40": "f4f1746e00ef81e9",
+    "scatter3-0-365": "75abcdd0467613eb",
+    "scatter3-0-1096": "e79db4951604e4ae",
+    "scatter3-7-40": "f83a38ce9ab13998",
+    "scatter3-7-365": "9d5b8d988a74e8d6",
+    "scatter3-7-1096": "8b41218b1534471a",
+    "scatter3-1000-40": "9d42bec1a792f309",
+    "scatter3-1000-365": "cb6a3bd01746702a",
+    "scatter3-1000-1096": "c12951c147b0cb0b",
+    "sparse-0-40": "e1f66abefbe9adc3",
+    "sparse-0-365": "2476178281ab17e0",
+    "sparse-0-1096": "e5663b29a58d8edc",
+    "sparse-7-40": "1778a4f15bdf4e8b",
+    "sparse-7-365": "ed8ad47cdf566dfc",
+    "sparse-7-1096": "a6eb3dcf8879c988",
+    "sparse-1000-40": "6e619518afcb82d8",
+    "sparse-1000-365": "403db51fe3e209af",
+    "sparse-1000-1096": "f17de5c16181b578",
+}
+CAMPAIGN_HASHES = {"passes": "ac82ffdf7610b418", "days": "1113b844cde1cbe9", "weather": "3f9124bc8257af0a"}
+
+
+@pytest.mark.parametrize("key", sorted(SIMULATE_DAYS_HASHES))
+def test_simulate_days_is_byte_identical_to_the_slower_code_it_replaced(key):
+    import dataclasses
+
+    from squeal import recovery
+
+    name, seed, n_days = key.split("-")
+    design = {"default": DESIGN, "scatter3": recovery.scaled_scatter_design(DESIGN, 3.0),
+              "sparse": dataclasses.replace(DESIGN, axle_passes_per_day=120.0,
+                                            passenger_trains_per_week=3.0)}[name]
+    days = synthetic.simulate_days(int(seed), int(n_days), design=design)
+    assert _frame_hash(days) == SIMULATE_DAYS_HASHES[key]
+
+
+def test_simulate_campaign_is_byte_identical_to_the_code_before_the_fast_paths():
+    c = synthetic.simulate_campaign(seed=3, n_days=60, progress=False)
+    assert {"passes": _frame_hash(c.passes), "days": _frame_hash(c.days),
+            "weather": _frame_hash(c.weather)} == CAMPAIGN_HASHES
+
+
+def test_simulate_days_counts_the_passes_of_the_full_trains_table():
+    """The fast path's passes per day equal those of every train (_trains, sorted by time)."""
+    import dataclasses
+
+    sparse = dataclasses.replace(DESIGN, axle_passes_per_day=120.0)
+    for seed, design in ((0, DESIGN), (5, sparse)):
+        dates = synthetic._dates(design, 200)
+        trains = synthetic._trains(synthetic._streams(seed)["traffic"], dates, design)
+        per_day = np.bincount(trains["day"], weights=trains["axles"], minlength=200)
+        days = synthetic.simulate_days(seed, 200, design=design)
+        assert days["n_passes"].tolist() == per_day[per_day > 0].astype(int).tolist()
+        assert days["date"].tolist() == list(dates[per_day > 0])

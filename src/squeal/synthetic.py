@@ -336,8 +336,9 @@ def _dates(design: CampaignDesign, n_days: int) -> pd.DatetimeIndex:
     return pd.date_range(design.start_date, periods=n_days, freq="D").astype("datetime64[ns]")
 
 
-def _day_level(streams, dates: pd.DatetimeIndex, design: CampaignDesign) -> pd.DataFrame:
-    """RH, friction and its scatter terms per day (shared by campaign and day-level model)."""
+def _day_arrays(streams, dates: pd.DatetimeIndex, design: CampaignDesign) -> dict:
+    """RH, friction and its scatter terms per day as arrays, in :func:`_day_level`'s column
+    order (shared by campaign and day-level model; steps 1-2 of the module docstring)."""
     n = len(dates)
     rh = np.round(daily_mean_rh_percent(streams["weather"], dates, design.climate), 1)
     rng = streams["friction"]
@@ -353,18 +354,23 @@ def _day_level(streams, dates: pd.DatetimeIndex, design: CampaignDesign) -> pd.D
     scatter = contamination + rain_term + rail_temperature + traffic_mix
     mu = models.friction_from_humidity(rh, design.mu_intercept,
                                        design.mu_slope_per_rh_percent) + scatter
-    return pd.DataFrame({
+    return {
         "date": dates, "rh_percent": rh, "mu": mu,
         "p_squeal": squeal_probability_per_pass(mu, design),
         "contamination": contamination, "rain": rain, "rain_term": rain_term,
         "rail_temperature_term": rail_temperature, "traffic_mix_term": traffic_mix,
-    })
+    }
 
 
-def _trains(rng: np.random.Generator, dates: pd.DatetimeIndex,
-            design: CampaignDesign) -> pd.DataFrame:
-    """Every train of the campaign: day, number of axles, start instant, direction."""
-    n = len(dates)
+def _day_level(streams, dates: pd.DatetimeIndex, design: CampaignDesign) -> pd.DataFrame:
+    """RH, friction and its scatter terms per day (:func:`_day_arrays` as a table)."""
+    return pd.DataFrame(_day_arrays(streams, dates, design))
+
+
+def _train_axles(rng: np.random.Generator, n: int, design: CampaignDesign):
+    """(day, passenger, axles) of every train of an ``n``-day campaign, in drawing order: the
+    traffic stream's first draws (step 3 of the module docstring), shared by :func:`_trains`
+    and :func:`simulate_days` so that both see the same trains for the same seed."""
     n_freight = rng.poisson(design.freight_trains_per_day, n)
     n_passenger = rng.poisson(design.passenger_trains_per_week / 7.0, n)
     day = np.concatenate([np.repeat(np.arange(n), n_freight), np.repeat(np.arange(n),
@@ -375,7 +381,14 @@ def _trains(rng: np.random.Generator, dates: pd.DatetimeIndex,
     l0, l1 = design.locomotives_per_train
     freight_axles = (rng.integers(w0, w1 + 1, n_tr) * design.axles_per_wagon
                      + rng.integers(l0, l1 + 1, n_tr) * design.axles_per_locomotive)
-    axles = np.where(kind, design.axles_per_passenger_train, freight_axles)
+    return day, kind, np.where(kind, design.axles_per_passenger_train, freight_axles)
+
+
+def _trains(rng: np.random.Generator, dates: pd.DatetimeIndex,
+            design: CampaignDesign) -> pd.DataFrame:
+    """Every train of the campaign: day, number of axles, start instant, direction."""
+    day, kind, axles = _train_axles(rng, len(dates), design)
+    n_tr = day.size
     midnight = dates.tz_localize(design.tz)
     next_midnight = (dates + pd.Timedelta(days=1)).tz_localize(design.tz)
     start_ns = midnight.tz_convert("UTC").asi8
@@ -519,20 +532,22 @@ def simulate_days(seed: int = 0, n_days: int = 1096, design: CampaignDesign | No
     design = design or CampaignDesign()
     streams = _streams(seed)
     dates = _dates(design, int(n_days))
-    days = _day_level(streams, dates, design)
-    trains = _trains(streams["traffic"], dates, design)
-    n_passes = np.bincount(trains["day"], weights=trains["axles"],
-                           minlength=len(dates)).astype(np.int64)
+    days = _day_arrays(streams, dates, design)
+    # Only the trains' days and axles count here: the traffic stream's later draws (start
+    # instants, directions) would be the stream's last, so leaving them out changes nothing.
+    day, _, axles = _train_axles(streams["traffic"], len(dates), design)
+    n_passes = np.bincount(day, weights=axles, minlength=len(dates)).astype(np.int64)
     rng = streams["counts"]
-    n_squeal = rng.binomial(n_passes, days["p_squeal"].to_numpy())
+    n_squeal = rng.binomial(n_passes, days["p_squeal"])
     se = design.sd_speed_kmh / np.sqrt(np.maximum(n_passes, 1))
     mean_speed = design.mean_speed_kmh + se * rng.standard_normal(len(dates))
-    out = pd.DataFrame({
-        "date": dates, "n_passes": n_passes, "n_squeal": n_squeal.astype(np.int64),
-        "rh_percent": days["rh_percent"].to_numpy(), "mean_speed_kmh": mean_speed,
-        "mu": days["mu"].to_numpy(), "p_squeal": days["p_squeal"].to_numpy(),
+    kept = n_passes > 0
+    return pd.DataFrame({
+        "date": dates[kept], "n_passes": n_passes[kept],
+        "n_squeal": n_squeal.astype(np.int64)[kept], "rh_percent": days["rh_percent"][kept],
+        "mean_speed_kmh": mean_speed[kept], "mu": days["mu"][kept],
+        "p_squeal": days["p_squeal"][kept],
     })
-    return out[out["n_passes"] > 0].reset_index(drop=True)
 
 
 def is_simulated(passes_path) -> bool:
