@@ -67,3 +67,51 @@ def test_too_few_steps_are_reported_not_hidden(counts):
     x, n, y, offset = counts
     _, last_step = probit.fisher_scoring(x, n, y, offset, np.zeros(3), iterations=1)
     assert last_step > 1e-3  # the caller sees the fit has not converged
+
+
+@pytest.fixture
+def repeated_counts():
+    """Days whose design rows repeat (a covariate on a grid of 40 values, as RH to 0.1 %)."""
+    rng = np.random.default_rng(5)
+    days = 600
+    grid = np.round(rng.uniform(0.3, 0.7, 40), 3)
+    x = np.column_stack([np.ones(days), rng.choice(grid, days)])
+    offset = -0.8
+    n = rng.integers(50, 500, days).astype(float)
+    y = rng.binomial(n.astype(int), ndtr(x @ np.array([1.0, -2.0]) + offset)).astype(float)
+    return x, n, y, offset
+
+
+def test_merging_equal_rows_gives_the_same_estimates(repeated_counts):
+    """probit.merge_equal_rows: the day-by-day steps and the merged ones agree to 1e-12, for
+    one fit, for leave-one-group-out fits (0/1 weights) and for fractional weights."""
+    x, n, y, offset = repeated_counts
+    assert probit.merge_equal_rows(x, n, y, offset) is not None  # the merge does happen
+    group = np.arange(len(n)) % 7
+    rng = np.random.default_rng(6)
+    cases = [(None, np.zeros(2)),
+             (group[None, :] != np.arange(7)[:, None], np.array([0.9, -1.8])),
+             (rng.uniform(0.0, 1.0, (5, len(n))), np.zeros(2))]
+    for keep, start in cases:
+        merged, step_m = probit.fisher_scoring(x, n, y, offset, start, keep, iterations=50,
+                                               fits_at_once=3)
+        plain, step_p = probit.fisher_scoring(x, n, y, offset, start, keep, iterations=50,
+                                              fits_at_once=3, merge=False)
+        assert step_m < 1e-12 and step_p < 1e-12
+        assert merged.shape == plain.shape
+        assert np.max(np.abs(merged - plain)) < 1e-12
+    k = cases[1][0]
+    for g in range(7):
+        assert merged_fit(x, n, y, offset, k[g]) == pytest.approx(
+            glm_probit(x[k[g]], n[k[g]], y[k[g]], np.full(k[g].sum(), offset)), abs=1e-9)
+
+
+def merged_fit(x, n, y, offset, kept):
+    theta, _ = probit.fisher_scoring(x[kept], n[kept], y[kept], offset, np.zeros(2),
+                                     iterations=50)
+    return theta
+
+
+def test_rows_that_do_not_repeat_are_not_merged(counts):
+    x, n, y, offset = counts
+    assert probit.merge_equal_rows(x, n, y, offset) is None

@@ -264,7 +264,8 @@ SIMULATE_DAYS_HASHES = {
     "sparse-1000-365": "403db51fe3e209af",
     "sparse-1000-1096": "f17de5c16181b578",
 }
-CAMPAIGN_HASHES = {"passes": "ac82ffdf7610b418", "days": "1113b844cde1cbe9", "weather": "3f9124bc8257af0a"}
+CAMPAIGN_HASHES = {"passes": "ac82ffdf7610b418", "days": "1113b844cde1cbe9",
+                   "weather": "3f9124bc8257af0a"}
 
 
 @pytest.mark.parametrize("key", sorted(SIMULATE_DAYS_HASHES))

@@ -16,6 +16,14 @@ fit g with its own weights k_g (the delete-one-month jackknife of one site,
 :mod:`squeal.pooled`), and it takes fractional counts (the large-campaign limit of the fit on
 expected squeal fractions, :mod:`squeal.recovery`). The full-data fit of a table is
 statsmodels' GLM (:mod:`squeal.fitting`); the steps here start from its estimate.
+
+Days with the same design row and offset (the same mu(H): humidity is written to 0.1 % RH, so a
+3-year campaign of 1096 days has about 460 distinct values) have the same eta_i, P_i and phi_i
+in every fit, and U and I are linear in (n_i, y_i) given eta_i. So they are merged before the
+steps (:func:`merge_equal_rows`): each fit's trials and successes on a distinct row are the sums
+of k_gi n_i and k_gi y_i over its days, and the sums above run over distinct rows -- the same
+score and information up to the order of floating-point additions (tested: estimates agree to
+1e-12), with the normal integral evaluated about half as often.
 """
 
 from __future__ import annotations
@@ -25,9 +33,48 @@ from scipy.special import ndtr
 
 from squeal import models
 
+#: Merge equal rows only when at most this share of the rows is distinct (else finding them
+#: costs more than the steps save).
+MERGE_BELOW_SHARE = 0.75
+
+
+def merge_equal_rows(x, n, y, offset, keep=None):
+    """The data of :func:`fisher_scoring` with equal (design row, offset) pairs merged.
+
+    Returns ``(x_u, n_u, y_u, offset_u, keep_u)``: the distinct rows, and the trials and
+    successes on each, per fit when ``keep`` is given (then ``n_u``, ``y_u`` are (G, U) arrays
+    of sum_i k_gi n_i and sum_i k_gi y_i, and ``keep_u`` is 1), else (U,) arrays of sums of
+    n_i and y_i; the score U and information I of the module docstring are the same sums
+    regrouped. None when too few rows repeat (:data:`MERGE_BELOW_SHARE`).
+
+    >>> x = np.array([[1.0, 0.5], [1.0, 0.4], [1.0, 0.5]])
+    >>> xu, nu, yu, ou, ku = merge_equal_rows(x, np.array([10., 20, 30]), np.array([1., 2, 3]),
+    ...                                       0.0, np.array([[1., 1, 0], [0, 1, 1]]))
+    >>> xu[:, 1].tolist(), nu.tolist(), yu.tolist()
+    ([0.4, 0.5], [[20.0, 10.0], [20.0, 30.0]], [[2.0, 1.0], [2.0, 3.0]])
+    """
+    rows = len(x)
+    offset = np.broadcast_to(np.asarray(offset, dtype=float), (rows,))
+    distinct, inverse = np.unique(np.column_stack([x, offset]), axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    n_u = len(distinct)
+    if n_u > MERGE_BELOW_SHARE * rows:
+        return None
+    if keep is None:
+        return (distinct[:, :-1], np.bincount(inverse, n, n_u), np.bincount(inverse, y, n_u),
+                distinct[:, -1], None)
+    keep = np.asarray(keep, dtype=float)
+    cell = (np.arange(len(keep))[:, None] * n_u + inverse[None, :]).reshape(-1)
+
+    def per_fit(values):
+        return np.bincount(cell, (keep * values).reshape(-1), len(keep) * n_u).reshape(
+            len(keep), n_u)
+
+    return distinct[:, :-1], per_fit(n), per_fit(y), distinct[:, -1], 1.0
+
 
 def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
-                   tolerance: float = 1e-12, fits_at_once: int = 48
+                   tolerance: float = 1e-12, fits_at_once: int = 48, merge: bool = True
                    ) -> tuple[np.ndarray, float]:
     """Fisher scoring of the probit likelihood (module docstring) from ``start``.
 
@@ -48,6 +95,9 @@ def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
     iterations : int
         Most steps per fit; the steps stop early once every fit of a block of
         ``fits_at_once`` fits (which bounds memory) moved by less than ``tolerance``.
+    merge : bool
+        Merge days of equal design row and offset first (:func:`merge_equal_rows`; the same
+        estimates up to rounding, fewer evaluations of Phi and phi).
 
     Returns
     -------
@@ -61,6 +111,12 @@ def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
     one_fit = np.ndim(start) == 1 and keep is None
     start = np.atleast_2d(np.asarray(start, dtype=float))
     n_fits = start.shape[0] if keep is None else len(keep)
+    merged = merge_equal_rows(x, n, y, offset, keep) if merge else None
+    if merged is not None:
+        # with keep, each fit's own days are in its rows of n and y (keep_weight is 1)
+        x, n, y, offset, keep_weight = merged
+    else:
+        keep_weight = keep
     theta = np.broadcast_to(start, (n_fits, x.shape[1])).copy()
     k = x.shape[1]
     # x_i x_i' of each day, so that I of every fit is one matrix product (for a few columns;
@@ -71,15 +127,17 @@ def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
         for first in range(0, n_fits, fits_at_once):
             block = slice(first, min(first + fits_at_once, n_fits))
             est = theta[block]
-            weights = 1.0 if keep is None else keep[block]
+            weights = keep_weight[block] if np.ndim(keep_weight) == 2 else 1.0
+            n_b = n if np.ndim(n) == 1 else n[block]
+            y_b = y if np.ndim(y) == 1 else y[block]
             step = np.zeros_like(est)
             for _ in range(iterations):
                 eta = est @ x.T + offset
                 p = np.clip(ndtr(eta), 1e-300, 1.0 - 1e-16)
                 density = models.standard_normal_pdf(eta)
                 weight = density / (p * (1.0 - p)) * weights
-                score = ((y - n * p) * weight) @ x
-                info_weight = n * density * weight
+                score = ((y_b - n_b * p) * weight) @ x
+                info_weight = n_b * density * weight
                 info = (info_weight @ xx).reshape(-1, k, k) if xx is not None else np.stack(
                     [(x.T * w) @ x for w in info_weight])
                 step = np.linalg.solve(info, score[:, :, None])[:, :, 0]
