@@ -75,10 +75,12 @@ def test_speed_threshold_check():
     check = speedthreshold.check_speed_threshold(v, squeal, h, 1.19, -1.20, 14.3)
     out = json.loads(check.to_json())
     assert out == json.loads(json.dumps(check.as_dict()))
+    assert list(out) == [f.key for f in speedthreshold.SPEED_CHECK_FIELDS]
+    assert_fields_agree(check, speedthreshold.SPEED_CHECK_FIELDS, out.__getitem__)
     probit = {"c0": "const", "c_v": "per_kmh", "c_h": "per_rh_percent"}
-    assert_fields_agree(check, speedthreshold.SPEED_CHECK_FIELDS,
-                        lambda k: out["probit"][probit[k]] if k in probit else out[k])
-    assert f"c0 {out['probit']['se_const']:.3f}" in str(check)
+    for key, name in probit.items():
+        assert out[key] == check.probit[name]
+        assert out[f"{key}_se"] == check.probit[f"se_{name}"]
 
 
 def test_rail_humidity_study(tmp_path):
@@ -106,23 +108,36 @@ def test_rival_comparison():
     assert comparison._repr_html_() == summary._repr_html_()
     out = json.loads(comparison.to_json())
     assert out == json.loads(json.dumps(comparison.as_dict()))
+    assert list(out) == [*(f.key for f in rivals.COMPARISON_FIELDS), "models", "findings"]
     frame = summary.to_frame()
-    columns = {"q": "n_params", "log-lik": "log_likelihood", "AIC": "aic", "dAIC": "delta_aic",
-               "dQAIC": "delta_qaic", "dispersion": "dispersion",
-               "holdout gain": "holdout_gain", "bin R2": "r2_bins"}
-    assert list(frame.columns) == list(columns)
+    label, *columns = rivals.RIVAL_FIELDS
+    assert frame.index.name == label.heading
+    assert list(frame.columns) == [f.heading for f in columns]
     assert [m["label"] for m in out["models"]] == list(frame.index)
-    fmt = summary.tables[0].formats
+    assert [m["model"] for m in out["models"]] == list(comparison.table.index)
+    params = summary.tables[1]
     for model in out["models"]:
-        for column, key in columns.items():
-            value = frame.loc[model["label"], column]
-            if model[key] is None:
-                assert math.isnan(value), (model["model"], key)
+        # every key of the record is a field of the comparison table or the parameters table
+        assert list(model) == ["model", *(f.key for f in rivals.RIVAL_FIELDS), "params"]
+        for f in columns:
+            value = frame.loc[model["label"], f.heading]
+            if model[f.key] is None:
+                assert math.isnan(value), (model["model"], f.key)
             else:
-                assert value == model[key], (model["model"], key)
+                assert value == model[f.key], (model["model"], f.key)
         assert_row_everywhere(summary, model["label"], [
-            results.format_value(model[key], fmt[c]) for c, key in columns.items()])
+            results.format_value(model[f.key], f.fmt) for f in columns])
+        assert model["params"] == comparison.fits[model["model"]].params
+        shown = results.format_value(model["params"], rivals.RIVAL_PARAMS_FIELD.fmt)
+        assert params.frame.loc[model["label"]].iloc[0] == shown
+        assert [model["label"], shown] in params.cells()
+        assert any(line.startswith(model["label"]) and line.endswith(f"   {shown}")
+                   for line in str(summary).splitlines()), shown
+        assert (f"<tr><th>{html.escape(model['label'])}</th><td>{html.escape(shown)}</td></tr>"
+                in summary._repr_html_())
     assert out["n_days"] == comparison.n_days and f"{out['n_days']} days;" in str(summary)
+    assert f"{out['n_days_holdout']} days from {out['holdout_from']} on" in str(summary)
+    assert f"c = {out['c_hat']:.3f}" in str(summary)
     for finding in out["findings"]:
         assert f"- {finding}" in str(summary)
         assert html.escape(f"- {finding}") in summary._repr_html_()
@@ -152,7 +167,7 @@ def test_recovery_summary():
 
 def test_squeal_fit():
     days = synthetic.simulate_days(seed=6, n_days=400)
-    fit = fitting.fit_squeal_model(days, KAPPA, method="mle")
+    fit = fitting.fit_squeal_model(days, KAPPA, method="bins")
     summary = fit.summary()
     assert str(fit) == str(summary) and fit._repr_html_() == summary._repr_html_()
     out = json.loads(fit.to_json())
@@ -178,3 +193,157 @@ def test_day_table(tmp_path):
     out = json.loads(table.to_json())
     assert out == table.as_dict()
     assert_fields_agree(table, daytable.DAY_TABLE_FIELDS, out.__getitem__)
+
+
+# --- Every Reported subclass: no key of as_dict() that its declaration does not name ---------
+
+def reported_classes() -> list[type]:
+    """Every subclass of :class:`squeal.results.Reported` in the package (all its modules
+    imported, the console entry point aside)."""
+    import importlib
+    import pkgutil
+
+    import squeal
+
+    for module in pkgutil.walk_packages(squeal.__path__, "squeal."):
+        if not module.name.endswith("__main__"):
+            importlib.import_module(module.name)
+    found, todo = [], [results.Reported]
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            if sub.__module__.startswith("squeal.") and sub not in found:
+                found.append(sub)
+            todo.append(sub)
+    return found
+
+
+def _leaves(value) -> list:
+    """The single values of a (nested) JSON value."""
+    if isinstance(value, dict):
+        value = list(value.values())
+    if isinstance(value, list):
+        return [leaf for v in value for leaf in _leaves(v)]
+    return [value]
+
+
+def assert_declared(result) -> None:
+    """``as_dict()`` holds only the keys ``FIELDS`` and ``PARTS`` declare, every field's key
+    among them; each field's value is ``Field.value`` of the result, and its formatted text is
+    in the text report and the HTML; a part is a table, list, object, flag or null, never a
+    single number or text (that is a field)."""
+    out = json.loads(result.to_json())
+    cls = type(result)
+    undeclared = [k for k in out if k not in cls.json_keys()]
+    assert not undeclared, f"{cls.__name__}: as_dict() keys not declared: {undeclared}"
+    text, page = str(result.summary()), result._repr_html_()
+    for f in cls.FIELDS:
+        assert f.key in out, f"{cls.__name__}: field {f.key} not in as_dict()"
+        assert out[f.key] == json.loads(results.to_json({"v": f.value(result)}))["v"], f.key
+        # an interval or a per-site dict may be shown one value to a cell
+        for v in _leaves(out[f.key]):
+            if v is not None:
+                shown = results.format_value(v, f.fmt)
+                assert shown in text and html.escape(shown) in page, (cls.__name__, f.key, shown)
+    for key in cls.PARTS:
+        value = out.get(key)
+        assert value is None or isinstance(value, (bool, list, dict)), (cls.__name__, key)
+
+
+@pytest.fixture(scope="module")
+def small_network(tmp_path_factory):
+    from squeal import engines, network
+
+    root = tmp_path_factory.mktemp("net") / "N"
+    network.simulate_network(root, n_sites=2, seed=5, n_days=100)
+    return engines.load_network_days(root / "passes", [root / "weather.csv"],
+                                     root / "sites.csv", engine="pandas")
+
+
+def _speed_check(request):
+    rng = np.random.default_rng(3)
+    v, h = rng.normal(37.2, 14.3, 20_000), rng.uniform(10, 100, 20_000)
+    squeal = v < probability.threshold_speed_kmh(models.friction_from_humidity(h), 1.19, -1.20,
+                                                 14.3) + rng.normal(0, 2, v.size)
+    return speedthreshold.check_speed_threshold(v, squeal, h, 1.19, -1.20, 14.3)
+
+
+def _rail_humidity(request):
+    from squeal import synthetic_station
+
+    tmp = request.getfixturevalue("tmp_path")
+    daily = pd.DataFrame({"date": pd.date_range("2019-03-30", periods=6, freq="D"),
+                          "rh_percent": np.linspace(55.0, 95.0, 6)})
+    station = synthetic_station.write_half_hourly_file(tmp / "HM01X_Data_099999_synthetic.txt",
+                                                       daily, "Australia/Adelaide", seed=1)
+    fit = SimpleNamespace(probability=lambda rh: fitting.squeal_probability_fitted(
+        rh, 1.19, -1.20, KAPPA, 0.60, -0.0022))
+    return railhumidity.rail_humidity_study(
+        station, "Australia/Adelaide", railtemperature.RailTemperatureAssumption(15.0, 2.0), fit)
+
+
+def _network_fit(request):
+    from squeal import network_analysis
+
+    return network_analysis.analyse_network(request.getfixturevalue("small_network"),
+                                            processes=1)
+
+
+#: One small result of every Reported subclass, by class name: a new subclass fails
+#: test_every_reported_class_is_checked until it has one here.
+BUILDERS = {
+    "SquealFit": lambda r: fitting.fit_squeal_model(synthetic.simulate_days(seed=6, n_days=200),
+                                                    KAPPA, method="mle"),
+    "Comparison": lambda r: rivals.compare_rivals(synthetic.simulate_days(seed=5, n_days=200),
+                                                  KAPPA, names=("complex", "constant")),
+    "SpeedThresholdCheck": _speed_check,
+    "RailHumidityStudy": _rail_humidity,
+    "RecoverySummary": lambda r: recovery.recovery_summary(recovery.parameter_recovery(
+        lambda seed: synthetic.simulate_days(seed=seed, n_days=120), 2, KAPPA, seed=2),
+        1.19, -1.20),
+    "NetworkDays": lambda r: r.getfixturevalue("small_network"),
+    "NetworkFit": _network_fit,
+    "PooledFit": lambda r: _network_fit(r).pooled,
+    "SiteFit": lambda r: next(iter(_network_fit(r).site_fits.values())),
+    "DayTable": lambda r: next(iter(r.getfixturevalue("small_network").sites.values())),
+}
+
+
+def test_every_reported_class_is_checked():
+    assert sorted(c.__name__ for c in reported_classes()) == sorted(BUILDERS)
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_as_dict_holds_only_declared_keys(name, request):
+    result = BUILDERS[name](request)
+    assert type(result).__name__ == name
+    assert_declared(result)
+
+
+def test_an_undeclared_key_is_caught():
+    """The check above fails for a result whose JSON has a key its declaration lacks, or whose
+    field the report does not show."""
+    class Extra(results.Reported):
+        FIELDS = (results.Field("n_days", "days", "d"),)
+        n_days = 12
+
+        def as_dict(self):
+            return {"n_days": self.n_days, "n_hidden": 3}
+
+        def summary(self):
+            return results.Summary("t", [results.field_table(self, self.FIELDS)])
+
+    with pytest.raises(AssertionError, match="n_hidden"):
+        assert_declared(Extra())
+    Extra.PARTS = ("n_hidden",)
+    with pytest.raises(AssertionError, match="n_hidden"):  # a number is a field, not a part
+        assert_declared(Extra())
+
+    class Hidden(Extra):
+        FIELDS = (*Extra.FIELDS, results.Field("n_hidden", "hidden", "d"))
+
+        def summary(self):
+            return results.Summary("t", [results.field_table(self, Extra.FIELDS)])
+
+    Hidden.n_hidden = 31
+    with pytest.raises(AssertionError, match="n_hidden"):
+        assert_declared(Hidden())

@@ -143,6 +143,7 @@ DAY_TABLE_FIELDS = (
           empty="undefined (fewer than 2 used passes)",
           get=lambda t: t.sd_speed_kmh if t.n_passes_used > 1 else None),
 )
+DayTable.FIELDS = DAY_TABLE_FIELDS
 
 
 def daily_counts(day: np.ndarray, squeal: np.ndarray, speed_kmh: np.ndarray) -> pd.DataFrame:

@@ -371,8 +371,11 @@ FIT_FIELDS = (
 #: The fit statistics of the text/HTML report, in its order (the coefficient table and the
 #: notes show the others).
 FIT_SUMMARY_FIELDS = tuple({f.key: f for f in FIT_FIELDS}[k] for k in (
-    "corr_alpha_beta", "dispersion", "log_likelihood", "aic", "r2_pearson", "r2_determination",
-    "kappa", "n_days", "n_months", "n_passes_fitted", "n_squeal"))
+    "corr_alpha_beta", "dispersion", "dispersion_bin_means", "log_likelihood", "aic",
+    "r2_pearson", "r2_determination", "kappa", "confidence", "n_days", "n_months",
+    "n_passes_fitted", "n_squeal"))
+SquealFit.FIELDS = FIT_FIELDS
+SquealFit.PARTS = ("bins",)
 
 
 def _sqrt_or_nan(variance) -> float:

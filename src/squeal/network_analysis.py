@@ -24,8 +24,9 @@ import pandas as pd
 
 from squeal import fitting, pooled
 from squeal import site as site_analysis
+from squeal.engines.network_days import NETWORK_TOTAL_FIELDS
 from squeal.errors import SquealError
-from squeal.results import Field, Reported, Summary, Table
+from squeal.results import Field, Reported, Summary, Table, delegated
 
 
 def fit_one_site(table, where: str, method: str = "bins", truth: dict | None = None,
@@ -220,6 +221,14 @@ SITE_FIT_FIELDS = (
     Field("beta", "beta", ".3f", get=_site_value("beta")),
     Field("beta_ci", "95 % CI of beta", ".3f", get=_site_value("beta_ci")),
 )
+#: The single values of a network fit's ``as_dict()``: why the pooled model was not fitted
+#: (None when it was), the engine, the network's totals.
+NetworkFit.FIELDS = (
+    Field("pooled_error", "pooled model not fitted"),
+    Field("engine", "engine", get=lambda r: r.network.engine),
+    *delegated(NETWORK_TOTAL_FIELDS, "network"),
+)
+NetworkFit.PARTS = ("sites", "pooled")
 
 
 def _nan(v):

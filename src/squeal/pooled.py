@@ -129,10 +129,11 @@ POOLED_FIELDS = (
     Field("model", "model", get=lambda f: POOLED_MODEL),
     Field("beta", "beta", ".4f"),
     Field("beta_ci", "interval of beta", ".4f"),
-    Field("alpha", "alpha of each site", get=lambda f: {s: f.alpha[s] for s in f.sites}),
-    Field("alpha_ci", "interval of each site's alpha",
+    Field("alpha", "alpha of each site", ".4f",
+          get=lambda f: {s: f.alpha[s] for s in f.sites}),
+    Field("alpha_ci", "interval of each site's alpha", ".4f",
           get=lambda f: {s: f.alpha_ci[s] for s in f.sites}),
-    Field("kappa", "kappa of each site", get=lambda f: {s: f.kappa[s] for s in f.sites}),
+    Field("kappa", "kappa of each site", ".4f", get=lambda f: {s: f.kappa[s] for s in f.sites}),
     Field("se_method", "how the intervals were made"),
     Field("n_months", "calendar months of the jackknife", "d"),
     Field("dispersion", "dispersion of daily counts, Pearson chi^2/df", ".3f"),
@@ -146,7 +147,9 @@ POOLED_FIELDS = (
 )
 #: The statistics of the text/HTML report (the coefficient table and notes show the others).
 POOLED_SUMMARY_FIELDS = tuple({f.key: f for f in POOLED_FIELDS}[k] for k in (
-    "dispersion", "n_sites", "n_days", "n_months", "n_passes", "n_squeal"))
+    "dispersion", "confidence", "mu_intercept", "mu_slope_per_rh_percent", "n_sites", "n_days",
+    "n_months", "n_passes", "n_squeal"))
+PooledFit.FIELDS = POOLED_FIELDS
 
 
 def _design(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float], mu0: float,

@@ -117,6 +117,7 @@ RAIL_HUMIDITY_FIELDS = (
     Field("max_p_ratio", "P(rail) / P(air), largest day", ".3f",
           get=lambda s: float(s.p_ratio.max())),
 )
+RailHumidityStudy.FIELDS = RAIL_HUMIDITY_FIELDS
 
 
 def rail_humidity_study(station_path, tz: str, assumption, fit) -> RailHumidityStudy:

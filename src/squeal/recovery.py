@@ -111,6 +111,10 @@ class RecoverySummary(results.Reported):
     alpha_ref: float
     beta_ref: float
 
+    FIELDS = (results.Field("alpha_ref", "reference alpha", ".4g"),
+              results.Field("beta_ref", "reference beta", ".4g"))
+    PARTS = ("methods",)
+
     def to_frame(self) -> pd.DataFrame:
         """One row per method: ``n_campaigns``, ``{alpha,beta}_bias``, ``_sd``,
         ``_coverage`` (the fit's own intervals), ``_coverage_days`` (the independent-days

@@ -32,7 +32,7 @@ import html
 import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -105,19 +105,36 @@ def plain(value):
 
 
 def format_value(value, fmt: str = "") -> str:
-    """``format(value, fmt)``; "-" for None or NaN; a pair as "[lo, hi]".
+    """``format(value, fmt)``; "-" for None or NaN; a pair as "[lo, hi]"; a dict as
+    "key = value, ...".
 
     >>> format_value(None), format_value(0.123456, ".3f"), format_value([1.0, 2.0], ".1f")
     ('-', '0.123', '[1.0, 2.0]')
+    >>> format_value({"alpha": 1.19, "beta": -1.2}, ".3f")
+    'alpha = 1.190, beta = -1.200'
     """
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(format_value(v, fmt) for v in value) + "]"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} = {format_value(v, fmt)}" for k, v in value.items())
     try:
         return format(value, fmt)
     except (TypeError, ValueError):
         return str(value)
+
+
+def delegated(fields: Sequence[Field], part: str) -> tuple[Field, ...]:
+    """``fields`` read from the attribute ``part`` of a result: the declaration of a result
+    that reports another result's fields as its own.
+
+    >>> class Outer:
+    ...     inner = type("Inner", (), {"n_days": 7})()
+    >>> [f.value(Outer()) for f in delegated((Field("n_days", "days", "d"),), "inner")]
+    [7]
+    """
+    return tuple(replace(f, get=lambda r, f=f: f.value(getattr(r, part))) for f in fields)
 
 
 def field_values(result, fields: Sequence[Field]) -> dict:
@@ -242,7 +259,26 @@ class Summary:
 class Reported:
     """What a result with ``as_dict()`` and ``summary()`` gets from them: ``to_json()`` (strict
     JSON of ``as_dict()``), ``str()`` (the text report) and ``_repr_html_`` (what a chapter
-    shows)."""
+    shows).
+
+    Each subclass declares what its ``as_dict()`` holds, so no output can carry a key the
+    others do not (``tests/test_reported.py`` checks every subclass):
+
+    - :attr:`FIELDS`, one :class:`Field` per single value (a number, a text, an interval), in
+      the order of ``as_dict()``; each is shown in the report as its field formats it;
+    - :attr:`PARTS`, the names of the other keys: tables of records, lists, nested objects
+      and flags, each reported by a table or note of its own.
+    """
+
+    #: The single values of ``as_dict()``, in its order (each key is a JSON key).
+    FIELDS: tuple[Field, ...] = ()
+    #: The other keys of ``as_dict()`` (tables of records, lists, nested objects, flags).
+    PARTS: tuple[str, ...] = ()
+
+    @classmethod
+    def json_keys(cls) -> tuple[str, ...]:
+        """Every key ``as_dict()`` may hold, in its order: :attr:`FIELDS`, then :attr:`PARTS`."""
+        return tuple(f.key for f in cls.FIELDS) + tuple(cls.PARTS)
 
     def to_json(self, **kwargs) -> str:
         """:meth:`as_dict` as strict JSON (undefined values null, never NaN)."""

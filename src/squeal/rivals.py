@@ -40,6 +40,7 @@ import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -314,16 +315,24 @@ class Comparison(results.Reported):
         :func:`comparison_findings`)."""
         return comparison_findings(self, resolved_aic)
 
+    def _rows(self):
+        """Each rival's row of :attr:`table` with its ``params`` (what :data:`RIVAL_FIELDS`
+        read), by the rival's name."""
+        return {name: SimpleNamespace(**row.to_dict(), params=self.fits[name].params)
+                for name, row in self.table.iterrows()}
+
     def summary(self, synthetic: bool = False) -> results.Summary:
-        """The comparison table and the findings as a :class:`squeal.results.Summary`."""
-        t = self.table
-        frame = pd.DataFrame({
-            "q": t["n_params"], "log-lik": t["log_likelihood"], "AIC": t["aic"],
-            "dAIC": t["delta_aic"], "dQAIC": t["delta_qaic"], "dispersion": t["dispersion"],
-            "holdout gain": t["holdout_gain"], "bin R2": t["r2_bins"]})
-        frame.index = pd.Index(t["label"].to_list(), name="model")
-        formats = {"q": "d", "log-lik": ".2f", "AIC": ".2f", "dAIC": ".2f", "dQAIC": ".2f",
-                   "dispersion": ".3f", "holdout gain": "+.2f", "bin R2": ".3f"}
+        """The comparison table (:data:`RIVAL_FIELDS`), each rival's parameters and the
+        findings as a :class:`squeal.results.Summary`."""
+        label, *columns = RIVAL_FIELDS
+        rows = self._rows()
+        index = pd.Index([label.value(r) for r in rows.values()], name=label.heading)
+        frame = pd.DataFrame({f.heading: [f.value(r) for r in rows.values()] for f in columns},
+                             index=index).astype({f.heading: float for f in columns
+                                                  if f.fmt != "d"})
+        formats = {f.heading: f.fmt for f in columns}
+        params = pd.DataFrame({RIVAL_PARAMS_FIELD.heading: [
+            RIVAL_PARAMS_FIELD.text(r) for r in rows.values()]}, index=index)
         held = (f"holdout gain: log-likelihood of the {self.n_days_holdout} days from "
                 f"{self.holdout_from} on (rivals fitted to the days before) minus that of the "
                 "training days' constant rate" if self.holdout_from else "no holdout")
@@ -332,27 +341,47 @@ class Comparison(results.Reported):
                  "(binomial rivals only)", ""] + [f"- {f}" for f in self.findings()]
         warnings = (["SYNTHETIC input (squeal simulate), not field data"] if synthetic else [])
         return results.Summary("Rival models of the daily squeal counts",
-                               [results.Table(frame, formats=formats)], notes=notes,
-                               warnings=warnings)
+                               [results.Table(frame, formats=formats), results.Table(params)],
+                               notes=notes, warnings=warnings)
 
     def as_dict(self) -> dict:
-        """The counts, the holdout, ``c_hat``, one record per rival (``model``, the table's
-        columns, ``params``) and the findings; undefined values None."""
-        rows = []
-        for name, row in self.table.iterrows():
-            record = {"model": name}
-            for key, value in row.items():
-                if isinstance(value, (float, np.floating)):
-                    record[key] = float(value) if np.isfinite(value) else None
-                elif isinstance(value, (int, np.integer)):
-                    record[key] = int(value)
-                else:
-                    record[key] = value
-            record["params"] = self.fits[name].params
-            rows.append(record)
-        return {"n_days": self.n_days, "holdout_from": self.holdout_from,
-                "n_days_holdout": self.n_days_holdout, "c_hat": self.c_hat, "models": rows,
+        """The counts, the holdout and ``c_hat`` (:data:`COMPARISON_FIELDS`), one record per
+        rival (``model``, its name, then :data:`RIVAL_FIELDS` and ``params``) and the findings;
+        undefined values None."""
+        models = [{"model": name, **results.field_values(row, RIVAL_FIELDS),
+                   **results.field_values(row, (RIVAL_PARAMS_FIELD,))}
+                  for name, row in self._rows().items()]
+        return {**results.field_values(self, COMPARISON_FIELDS), "models": models,
                 "findings": self.findings()}
+
+
+#: What a :class:`Comparison` reports once (its ``as_dict()``'s single values; the report's
+#: note says each).
+COMPARISON_FIELDS = (
+    results.Field("n_days", "days", "d"),
+    results.Field("holdout_from", "first held-out day", empty="no holdout"),
+    results.Field("n_days_holdout", "held-out days", "d"),
+    results.Field("c_hat", "dispersion c of QAIC", ".3f"),
+)
+#: One rival's row: the comparison table (``label`` its row label, the others its columns)
+#: and the keys of its record in ``as_dict()["models"]`` (after ``model``, its name).
+RIVAL_FIELDS = (
+    results.Field("label", "model"),
+    results.Field("n_params", "q", "d"),
+    results.Field("log_likelihood", "log-lik", ".2f"),
+    results.Field("aic", "AIC", ".2f"),
+    results.Field("delta_aic", "dAIC", ".2f"),
+    results.Field("qaic", "QAIC", ".2f"),
+    results.Field("delta_qaic", "dQAIC", ".2f"),
+    results.Field("dispersion", "dispersion", ".3f"),
+    results.Field("holdout_gain", "holdout gain", "+.2f"),
+    results.Field("r2_bins", "bin R2", ".3f"),
+)
+#: A rival's parameters fitted to all days (the report's second table; ``params`` of its
+#: record).
+RIVAL_PARAMS_FIELD = results.Field("params", "parameters (fitted to all days)", ".4g")
+Comparison.FIELDS = COMPARISON_FIELDS
+Comparison.PARTS = ("models", "findings")
 
 
 def compare_rivals(days: pd.DataFrame, kappa: float, holdout_from=None, names=RIVALS,

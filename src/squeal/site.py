@@ -117,6 +117,10 @@ class SiteFit(results.Reported):
         out["bins"] = bins
         return out
 
+    FIELDS = (*results.delegated(fitting.FIT_FIELDS, "fit"),
+              *results.delegated(SITE_FIELDS, "table"))
+    PARTS = ("synthetic_input", "truth", "target", "holdout", "bins")
+
     def summary(self) -> results.Summary:
         """The report: coefficients (with the generating values for a simulated campaign),
         fit statistics, accounting of the input, bins."""

@@ -32,7 +32,7 @@ from squeal import models, probability
 from squeal.errors import SquealError
 from squeal.models import SQRT2
 from squeal.paper import paper_value
-from squeal.results import Field, Reported, Summary, field_table
+from squeal.results import Field, Reported, Summary, field_table, field_values
 
 #: Resolution of the speeds squeal.synthetic writes (it rounds each pass's speed to 0.1 km/h
 #: after deciding squeal on the exact speed) [km/h].
@@ -83,25 +83,22 @@ class SpeedThresholdCheck(Reported):
     transition_width_kmh: float
 
     def as_dict(self) -> dict:
-        """Every attribute (``probit`` as its dict), undefined values None."""
-        out = {k: v for k, v in self.__dict__.items()}
-        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                for k, v in out.items()}
+        """The values of :data:`SPEED_CHECK_FIELDS` (the probit's coefficients and standard
+        errors as ``c0``, ``c_v``, ``c_h``, ``c0_se``, ...), undefined values None."""
+        return field_values(self, SPEED_CHECK_FIELDS)
 
     def summary(self) -> Summary:
         """The check as a :class:`squeal.results.Summary` (one table of
         :data:`SPEED_CHECK_FIELDS`)."""
-        p = self.probit
-        notes = [f"probit standard errors: c0 {p['se_const']:.3f}, c_V {p['se_per_kmh']:.4f}, "
-                 f"c_H {p['se_per_rh_percent']:.5f}",
-                 "V*(H) = sqrt2 sigma_V (alpha + beta mu(H)); the literal complex model: every "
+        notes = ["V*(H) = sqrt2 sigma_V (alpha + beta mu(H)); the literal complex model: every "
                  "squealing pass is slower than V*, and -c_H/c_V equals the model's slope"]
         return Summary("Speed threshold of the complex model, pass by pass",
                        [field_table(self, SPEED_CHECK_FIELDS)], notes=notes)
 
 
-#: The fields of the report of a :class:`SpeedThresholdCheck` (``c0``, ``c_v``, ``c_h``: its
-#: ``probit``'s ``const``, ``per_kmh``, ``per_rh_percent``).
+#: The fields of a :class:`SpeedThresholdCheck`: its report and its ``as_dict()`` (``c0``,
+#: ``c_v``, ``c_h``: its ``probit``'s ``const``, ``per_kmh``, ``per_rh_percent``; ``*_se`` their
+#: standard errors).
 SPEED_CHECK_FIELDS = (
     Field("alpha", "alpha (eq 16)", ".3f"),
     Field("beta", "beta (eq 16)", ".3f"),
@@ -116,11 +113,17 @@ SPEED_CHECK_FIELDS = (
     Field("c0", "probit c0", ".3f", get=lambda r: r.probit["const"]),
     Field("c_v", "probit c_V", ".4f", "per km/h", get=lambda r: r.probit["per_kmh"]),
     Field("c_h", "probit c_H", ".5f", "per %RH", get=lambda r: r.probit["per_rh_percent"]),
+    Field("c0_se", "  standard error of c0", ".3f", get=lambda r: r.probit["se_const"]),
+    Field("c_v_se", "  standard error of c_V", ".4f", "per km/h",
+          get=lambda r: r.probit["se_per_kmh"]),
+    Field("c_h_se", "  standard error of c_H", ".5f", "per %RH",
+          get=lambda r: r.probit["se_per_rh_percent"]),
     Field("threshold_slope_kmh_per_rh", "threshold slope -c_H/c_V", ".4f", "km/h per %RH"),
     Field("model_threshold_slope_kmh_per_rh", "model: sqrt2 sigma_V beta mu1", ".4f",
           "km/h per %RH"),
     Field("transition_width_kmh", "transition width 1/|c_V|", ".2f", "km/h"),
 )
+SpeedThresholdCheck.FIELDS = SPEED_CHECK_FIELDS
 
 
 def rh_of_each_pass(day: np.ndarray, weather_days: pd.DataFrame) -> np.ndarray:

@@ -134,6 +134,9 @@ NETWORK_TOTAL_FIELDS = (
     *(Field(k, k, ",d", get=lambda n, k=k: int(getattr(n, k))) for k in (
         "n_weather_rows_read", "n_weather_rows_unused", "n_weather_rows_rejected")),
 )
+NetworkDays.FIELDS = (*NETWORK_TOTAL_FIELDS, Field("engine", "engine"),
+                      Field("weather_format", "weather format"))
+NetworkDays.PARTS = ("sites_without_passes", "sites")
 
 
 def choose_engine(engine: str, passes_path) -> str:
