@@ -193,6 +193,7 @@ def test_a_memoized_study_gives_exactly_the_computed_numbers(tmp_path, monkeypat
     pd.testing.assert_frame_equal(first, plain, check_exact=True)
     pd.testing.assert_frame_equal(hit, plain, check_exact=True)
     assert len(list(memo.folder(tmp_path).glob("*.pickle"))) == 1
+    assert len(list(memo.folder(tmp_path).iterdir())) == 1  # no lock file beside it
 
 
 def test_two_processes_asking_for_the_same_entry_compute_it_once(tmp_path):
@@ -221,3 +222,5 @@ print(memo._lookup_or_compute(recovery.campaign_days, {{"seed": 99}}, compute,
     outputs = [c.communicate(timeout=60)[0].strip() for c in children]
     assert outputs == ["42", "42"]
     assert log.read_text() == "computed\n"  # the second waited and read the first's result
+    # the cache holds the entry and nothing else (no lock file left)
+    assert [p.suffix for p in memo.folder(tmp_path).iterdir()] == [".pickle"]

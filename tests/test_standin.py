@@ -26,8 +26,10 @@ def test_generated_once_then_reused_byte_identical(tmp_path):
                                      tmp_path / "fresh", progress=False)
     for key in ("passes", "weather"):
         assert fresh[key].read_bytes() == first[key].read_bytes()
-    # nothing half-written is left beside it
-    assert [p.name for p in tmp_path.iterdir() if p.is_dir() and p.name.startswith(".")] == []
+    # nothing half-written and no lock file is left beside it: the cache holds the campaign
+    # (and the fresh copy this test made), nothing else
+    folder = standin.standin_folder(seed=5, years=0.05, root=tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([folder.name, "fresh"])
 
 
 def test_key_names_seed_years_version_and_source(tmp_path):
@@ -41,8 +43,10 @@ def test_parallel_callers_get_one_complete_campaign(tmp_path):
     with multiprocessing.get_context("fork").Pool(2) as pool:
         a, b = pool.map(_files, [tmp_path, tmp_path])
     assert a == b
-    folders = [p for p in tmp_path.iterdir() if p.is_dir()]
-    assert len(folders) == 1 and manifest.truth_beside(a["passes"]) is not None
+    # one campaign and nothing else: the lock both waited on is gone
+    assert [p.name for p in tmp_path.iterdir()] == [
+        standin.standin_folder(seed=5, years=0.05, root=tmp_path).name]
+    assert manifest.truth_beside(a["passes"]) is not None
 
 
 def test_older_versions_of_the_same_campaign_are_removed(tmp_path):
@@ -50,8 +54,17 @@ def test_older_versions_of_the_same_campaign_are_removed(tmp_path):
     stale.mkdir()
     other = tmp_path / "standin-seed6-years0.05-v0.0.1-000000000000"
     other.mkdir()
+    # lock files that earlier code left behind, one per version it made
+    old_locks = [tmp_path / f".standin-seed5-years0.05-v0.0.1-{h}.lock"
+                 for h in ("0" * 12, "1" * 12)]
+    for lock in old_locks:
+        lock.touch()
+    other_lock = tmp_path / ".standin-seed6-years0.05-v0.0.1-000000000000.lock"
+    other_lock.touch()
     standin.standin_files(seed=5, years=0.05, root=tmp_path)
     assert not stale.exists() and other.exists()
+    assert not any(lock.exists() for lock in old_locks)
+    assert other_lock.exists()  # another campaign's: left to its own next generation
 
 
 def test_key_numbers_are_the_analysis_and_are_then_read_back(tmp_path, monkeypatch):

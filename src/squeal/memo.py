@@ -32,7 +32,6 @@ one is written. A memoized function called while another is being computed just 
 from __future__ import annotations
 
 import dataclasses
-import fcntl
 import functools
 import hashlib
 import inspect
@@ -48,7 +47,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from squeal import paths
+from squeal import filelock, paths
 
 #: Folder of the cache under :data:`squeal.paths.GENERATED`.
 FOLDER_NAME = "memo"
@@ -182,10 +181,10 @@ def _lookup_or_compute(function: Callable, arguments: dict, compute: Callable[[]
     if value is not _MISSING:
         return value
     entry.parent.mkdir(parents=True, exist_ok=True)
-    with open(entry.with_suffix(".lock"), "w") as lock:
+    with filelock.entry_lock(entry.with_suffix(".lock")):
         # One computer per key: a second process asking for the same entry (two chapters
-        # analysing the same campaign at once) waits for the first and reads its result.
-        fcntl.flock(lock, fcntl.LOCK_EX)
+        # analysing the same campaign at once) waits for the first and reads its result;
+        # the lock file is removed with the lock (squeal.filelock).
         value = _read(entry)
         if value is not _MISSING:
             return value

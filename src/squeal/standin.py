@@ -8,10 +8,12 @@ the package's source, so a change to the generator (or anything else in ``squeal
 campaign instead of reusing one made by older code; the same seed gives byte-identical files
 (:func:`squeal.synthetic.write_campaign`), so reuse never changes a number.
 
-Generation is safe against parallel chapter executions: the first caller takes a lock file
-and writes the campaign (:func:`squeal.synthetic.write_campaign` builds it in a temporary
-folder beside the final one and renames it into place, one atomic step); the others wait for
-the lock and then reuse it, so no process sees half a file.
+Generation is safe against parallel chapter executions: the first caller takes the entry's
+lock (:func:`squeal.filelock.entry_lock`) and writes the campaign
+(:func:`squeal.synthetic.write_campaign` builds it in a temporary folder beside the final one
+and renames it into place, one atomic step); the others wait for the lock and then reuse it,
+so no process sees half a file. The lock file is removed with the lock, so the cache holds
+only campaigns once they are made.
 
 :func:`record_key_numbers` keeps the campaign's headline numbers (passes a day, speeds, the
 bins fit's R^2) from the field-fit chapter's analysis in a small JSON file in the campaign's
@@ -22,12 +24,11 @@ key-results box) neither reads 2 million passes again nor imports the analysis s
 
 from __future__ import annotations
 
-import fcntl
 import json
 import shutil
 from pathlib import Path
 
-from squeal import __version__, memo, paths, safeio
+from squeal import __version__, filelock, memo, paths, safeio
 
 # squeal.synthetic and squeal.site (numpy, pandas, scipy) are imported only where a campaign
 # is made or analysed, so reading the cached key numbers stays cheap.
@@ -68,8 +69,8 @@ def standin_files(seed: int = 0, years: float = 3, root: Path | None = None) -> 
     if folder.is_dir():
         return _files(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
-    with open(folder.parent / f".{folder.name}.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # one writer; the others wait, then reuse its files
+    # one writer; the others wait, then reuse its files; the lock file goes with the lock
+    with filelock.entry_lock(folder.parent / f".{folder.name}.lock"):
         if not folder.is_dir():
             from squeal import synthetic
 
@@ -81,11 +82,14 @@ def standin_files(seed: int = 0, years: float = 3, root: Path | None = None) -> 
 
 
 def _remove_older(current: Path) -> None:
-    """Remove the stand-ins of the same seed and years made by other versions of the code."""
+    """Remove the stand-ins of the same seed and years made by other versions of the code,
+    and the lock files of theirs that no process holds (left by a killed run, or by earlier
+    code that kept its lock files)."""
     prefix = current.name.split("-v")[0] + "-v"
     for other in current.parent.glob(prefix + "*"):
         if other != current and other.is_dir():
             shutil.rmtree(other, ignore_errors=True)
+    filelock.remove_unused_locks(current.parent.glob(f".{prefix}*.lock"))
 
 
 KEY_NUMBERS = ("passes_per_day", "mean_speed_kmh", "sd_speed_kmh", "r2_bins")
