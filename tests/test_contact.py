@@ -103,3 +103,22 @@ def test_functions_broadcast():
     explicit = contact.creep_force_ratio(0.01, 0.5, 100e3, 10.0, creep_coefficient_n=coefficient)
     default = contact.creep_force_ratio(0.01, 0.5, 100e3, 10.0)
     assert float(explicit) == pytest.approx(float(default))
+
+
+@settings(max_examples=200, deadline=None)
+@given(xi=creeps, mu=mus, load=loads, speed=speeds,
+       coefficient=st.one_of(st.none(), st.floats(5e6, 2e7)))
+def test_force_function_is_bit_for_bit_the_creep_force(xi, mu, load, speed, coefficient):
+    """contact.lateral_creep_force_function (constants computed once) gives exactly
+    lateral_creep_force_n, for a scalar creepage and for arrays of runs side by side."""
+    force = contact.lateral_creep_force_function(mu, load, speed,
+                                                 creep_coefficient_n=coefficient)
+    expected = contact.lateral_creep_force_n(xi, mu, load, speed,
+                                             creep_coefficient_n=coefficient)
+    assert force(np.float64(xi)) == expected
+    axis = np.array([-2 * xi, -xi, 0.0, xi, 3 * xi, 0.05])
+    mus_ = mu * np.linspace(0.8, 1.2, 6)
+    stacked = contact.lateral_creep_force_function(mus_, load, speed,
+                                                   creep_coefficient_n=coefficient)
+    np.testing.assert_array_equal(stacked(axis), contact.lateral_creep_force_n(
+        axis, mus_, load, speed, creep_coefficient_n=coefficient))

@@ -243,3 +243,24 @@ def test_each_stacked_run_has_its_own_peaks_and_states():
         assert np.all(run.peak_displacement_m[1:-1] >= run.displacement_m[i] - 1e-15)
     with pytest.raises(ValueError, match="one initial slip velocity per"):
         nonlinear.simulate_modal_responses(MODE, points, 0.01, slips[:-1])
+
+
+def test_runs_are_bit_for_bit_those_of_the_creep_force_function_they_replaced(monkeypatch):
+    """The integrator's right-hand side uses contact.lateral_creep_force_function; with the
+    plain lateral_creep_force_n in its place (the code before) every sample of a solo and of
+    a stacked run is the same to the last bit."""
+    points = [POINT, POINT.replace(creep=0.012), POINT.replace(mu=0.45)]
+    kicks = [1e-3, 0.5 * POINT.speed_m_s * POINT.creep, 1e-3]
+    new = nonlinear.simulate_modal_responses(MODE, points, 0.01, kicks)
+    solo = nonlinear.simulate_modal_response(MODE, POINT, 0.01, 1e-3)
+
+    def plain(mu, load, speed, **kwargs):
+        return lambda creep: contact.lateral_creep_force_n(creep, mu, load, speed, **kwargs)
+
+    monkeypatch.setattr(contact, "lateral_creep_force_function", plain)
+    old = nonlinear.simulate_modal_responses(MODE, points, 0.01, kicks)
+    old_solo = nonlinear.simulate_modal_response(MODE, POINT, 0.01, 1e-3)
+    for a, b in zip(new + [solo], old + [old_solo], strict=True):
+        np.testing.assert_array_equal(a.displacement_m, b.displacement_m)
+        np.testing.assert_array_equal(a.velocity_m_s, b.velocity_m_s)
+        np.testing.assert_array_equal(a.peak_time_s, b.peak_time_s)

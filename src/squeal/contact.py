@@ -308,3 +308,41 @@ def lateral_creep_force_n(
         polach_a=polach_a, polach_b_s_per_m=polach_b_s_per_m,
     )
     return np.asarray(mu, dtype=float) * np.asarray(normal_load_n, dtype=float) * ratio
+
+
+def lateral_creep_force_function(
+    mu,
+    normal_load_n,
+    speed_m_s,
+    *,
+    creep_coefficient_n=None,
+    polach_a: float = POLACH_A,
+    polach_b_s_per_m: float = POLACH_B_S_PER_M,
+):
+    """Q_y(xi) = mu N f(xi) of eq (4) at fixed mu, N, V and C, as a function of xi alone [N].
+
+    The terms that do not depend on xi (the initial slope C / (mu N), mu N, 1 - A) are
+    computed once; each call then does :func:`lateral_creep_force_n`'s arithmetic on xi in
+    the same order, so its result is bit for bit that function's (tested), with a third of
+    the numpy calls. For the right-hand side of an integrator, which calls it thousands of
+    times per run (:mod:`squeal.nonlinear`). Arguments as for :func:`creep_force_ratio`.
+
+    >>> force = lateral_creep_force_function(0.5, 100e3, 10.0)
+    >>> bool(force(0.02) == lateral_creep_force_n(0.02, 0.5, 100e3, 10.0))
+    True
+    """
+    mu = np.asarray(mu, dtype=float)
+    load = np.asarray(normal_load_n, dtype=float)
+    speed = np.asarray(speed_m_s, dtype=float)
+    initial_slope = _creep_coefficient(creep_coefficient_n, load) / (mu * load)
+    limit_n = mu * load
+    falling, rate = 1.0 - polach_a, -polach_b_s_per_m
+
+    def force(creep):
+        xi = np.asarray(creep, dtype=float)
+        magnitude = np.abs(xi)
+        polach = falling * np.exp(rate * (speed * magnitude)) + polach_a  # polach_friction_ratio
+        clipped = np.minimum(initial_slope * magnitude, SATURATION_U)  # saturation_ratio's u
+        return limit_n * (np.sign(xi) * polach * (1.0 - (1.0 - clipped / SATURATION_U) ** 3))
+
+    return force

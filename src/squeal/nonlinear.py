@@ -99,11 +99,9 @@ def _stacked_modal_rhs(mode: WheelMode, points):
         raise ValueError("the stacked runs must share Polach's A and B")
     (polach_a, polach_b), = polach
 
-    def force(creep):
-        return contact.lateral_creep_force_n(creep, mu, load, speed,
-                                             creep_coefficient_n=coefficient,
-                                             polach_a=polach_a, polach_b_s_per_m=polach_b)
-
+    # contact.lateral_creep_force_n with mu, N, V and C fixed: bit for bit, fewer numpy calls
+    force = contact.lateral_creep_force_function(mu, load, speed, creep_coefficient_n=coefficient,
+                                                 polach_a=polach_a, polach_b_s_per_m=polach_b)
     q0 = force(xi0)
 
     def rhs(_t, y):
