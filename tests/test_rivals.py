@@ -3,6 +3,7 @@ nesting, known-truth recovery, the table and its findings."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -172,3 +173,40 @@ def test_squeal_compare_errors_are_one_line(campaign):
     args = ("--passes", campaign / "passes.parquet", "--weather", campaign / "weather.csv")
     status, stdout, err = squeal("compare", *args, "--holdout-from", "2030-01-01")
     assert status == 2 and stdout == "" and err.count("\n") == 1 and "leaves no days" in err
+
+
+def test_beta_binomial_gradient_is_the_derivative_of_its_log_likelihood(standin):
+    """rivals.beta_binomial_ll_gradient against central differences of beta_binomial_logpmf,
+    at the fitted point and away from it, for a large and a tiny rho."""
+    n, k = standin["n_passes"].to_numpy(float), standin["n_squeal"].to_numpy(float)
+    mu = MU0 + MU1 * standin["rh_percent"].to_numpy(float)
+
+    def ll(theta):
+        p = ndtr(math.sqrt(2) * (theta[0] + theta[1] * mu - KAPPA))
+        return float(np.sum(rivals.beta_binomial_logpmf(k, n, p, 1 / (1 + np.exp(-theta[2])))))
+
+    for theta in ([1.2, -1.2, -7.0], [1.0, -0.9, -4.0], [1.3, -1.4, -12.0]):
+        theta = np.array(theta)
+        eta = math.sqrt(2) * (theta[0] + theta[1] * mu - KAPPA)
+        grad = rivals.beta_binomial_ll_gradient(
+            k, n, ndtr(eta), math.sqrt(2) * models.standard_normal_pdf(eta), mu,
+            1 / (1 + np.exp(-theta[2])))
+        # steps: logit rho needs a larger one, the log-likelihood changing little with it
+        numeric = [(ll(theta + h * e) - ll(theta - h * e)) / (2 * h)
+                   for h, e in zip((1e-5, 1e-5, 1e-3), np.eye(3), strict=True)]
+        assert grad == pytest.approx(numeric, rel=1e-5, abs=1e-4)
+
+
+def test_beta_binomial_fit_is_never_below_the_binomial_it_nests():
+    """On campaigns without friction scatter (rho -> 0) the beta-binomial maximum is at least
+    the binomial one. With BFGS's forward-difference gradient it stopped early on some (seed
+    2005: 0.0009 below, seed 2000: 0.055 below the analytic-gradient optimum)."""
+    design = synthetic.CampaignDesign()
+    calm = dataclasses.replace(design, contamination_sd=0.0, rain_friction_drop=0.0,
+                               rail_temperature_sd=0.0, traffic_mix_sd=0.0)
+    for seed, at_least in ((2005, -4038.83), (2000, -4033.36)):
+        days = synthetic.simulate_days(seed, 1096, design=calm)
+        fits = rivals.fit_rivals(days, KAPPA, names=("complex", "beta_binomial"))
+        ll = {name: fit.log_likelihood(days) for name, fit in fits.items()}
+        assert ll["beta_binomial"] >= ll["complex"] - 1e-9
+        assert ll["beta_binomial"] >= at_least

@@ -124,6 +124,27 @@ def beta_binomial_logpmf(k, n, p, rho):
     return stats.betabinom.logpmf(k, n, p * scale, (1.0 - p) * scale)
 
 
+def beta_binomial_ll_gradient(k, n, p, dp_deta, mu, rho) -> np.ndarray:
+    """Gradient of sum_i log P(k_i) (:func:`beta_binomial_logpmf`) over (alpha, beta,
+    logit rho), with P_i = Phi(eta_i), eta_i = sqrt2 (alpha + beta mu_i - kappa) (eq 16) and
+    ``dp_deta`` = dP_i/d(alpha) = sqrt2 phi(eta_i).
+
+    With s = (1 - rho)/rho, a = P s, b = (1 - P) s and psi the digamma function,
+    d log P(k)/da = psi(k + a) - psi(a) + psi(a + b) - psi(n + a + b), likewise for b with
+    n - k; then d/dP = s (d/da - d/db), d/ds = P d/da + (1 - P) d/db and ds/d(logit rho) = -s.
+    Exact where the forward differences BFGS would otherwise take have errors of about 1e-8
+    (tested against central differences).
+    """
+    scale = (1.0 - rho) / rho
+    a, b = p * scale, (1.0 - p) * scale
+    common = special.digamma(a + b) - special.digamma(n + a + b)
+    d_a = special.digamma(k + a) - special.digamma(a) + common
+    d_b = special.digamma(n - k + b) - special.digamma(b) + common
+    d_alpha = scale * (d_a - d_b) * dp_deta
+    return np.array([np.sum(d_alpha), np.sum(d_alpha * mu),
+                     -scale * np.sum(p * d_a + (1.0 - p) * d_b)])
+
+
 def _glm(days: pd.DataFrame, exog: np.ndarray, link: str, offset=None, start=None):
     from statsmodels.genmod import families
     from statsmodels.genmod.generalized_linear_model import GLM
@@ -236,9 +257,15 @@ def fit_beta_binomial(days, kappa, mu_intercept=MU_INTERCEPT,
         p = np.clip(p, 1e-300, 1.0 - 1e-16)
         return -float(np.sum(beta_binomial_logpmf(k, n, p, special.expit(theta[2]))))
 
+    def gradient(theta):
+        eta = SQRT2 * (theta[0] + theta[1] * mu - kappa)
+        p = np.clip(special.ndtr(eta), 1e-300, 1.0 - 1e-16)
+        return -beta_binomial_ll_gradient(k, n, p, SQRT2 * models.standard_normal_pdf(eta),
+                                          mu, special.expit(theta[2]))
+
     x0 = np.array([start.params["alpha"], start.params["beta"], special.logit(rho0)])
     with np.errstate(all="ignore"):
-        result = optimize.minimize(negative_ll, x0, method="BFGS",
+        result = optimize.minimize(negative_ll, x0, jac=gradient, method="BFGS",
                                    options={"gtol": 1e-6, "maxiter": 500})
         if not np.all(np.isfinite(result.x)):
             raise SquealError("the beta-binomial fit did not converge")
