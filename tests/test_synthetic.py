@@ -300,3 +300,21 @@ def test_simulate_days_counts_the_passes_of_the_full_trains_table():
         days = synthetic.simulate_days(seed, 200, design=design)
         assert days["n_passes"].tolist() == per_day[per_day > 0].astype(int).tolist()
         assert days["date"].tolist() == list(dates[per_day > 0])
+
+
+#: SHA-256 of the files of simulate_campaign(seed=3, n_days=60) written by the code of
+#: 4b1288b (before the passes were sorted as arrays and the direction made from a dictionary).
+CAMPAIGN_FILE_HASHES = {
+    ("parquet", "passes.parquet"):
+        "cdb4fee557d1148dded9ba0b2533a706035dbedecd55ec77b7deb601b153f7e4",
+    ("csv", "passes.csv"): "1f5c56b4ef95337f2121233b7ceae289556ed2d44702d3ab03deebed727e7f03",
+    ("csv", "weather.csv"): "b3e0c05709d4763141727b3a2d4ac20729dc9047caeb5e3fe59a7c9be342525c",
+}
+
+
+def test_written_campaign_files_are_byte_identical_to_the_code_before_the_fast_paths(tmp_path):
+    c = synthetic.simulate_campaign(seed=3, n_days=60, progress=False)
+    for fmt in ("parquet", "csv"):
+        synthetic.write_campaign(c, tmp_path / fmt, format=fmt, progress=False)
+    for (fmt, name), expected in CAMPAIGN_FILE_HASHES.items():
+        assert sha256(tmp_path / fmt / name) == expected, (fmt, name)

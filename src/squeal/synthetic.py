@@ -433,6 +433,14 @@ def _speed_kmh(rng: np.random.Generator, n: int, design: CampaignDesign) -> np.n
     return loc + scale * ndtri(u)
 
 
+def _direction_text(up: np.ndarray) -> pd.api.extensions.ExtensionArray:
+    """``"up"``/``"down"`` for each pass as pandas' string column (the same column as
+    ``np.where(up, "up", "down")`` makes), built from a two-word dictionary instead of 2 million
+    Python strings."""
+    words = pa.DictionaryArray.from_arrays(pa.array(up.astype(np.int8)), pa.array(["down", "up"]))
+    return pd.array(words.cast(pa.string()), dtype=pd.StringDtype("pyarrow", na_value=np.nan))
+
+
 def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | None = None,
                       n_days: int | None = None, progress: bool | None = None) -> Campaign:
     """Simulate a synthetic wayside campaign pass by pass (see the module docstring).
@@ -468,7 +476,8 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
     disable = None if progress is None else not progress
     blocks = np.array_split(np.arange(len(trains)), max(1, n_days // 30))
     block_streams = streams["passes"].spawn(len(blocks))
-    parts = []
+    columns = {name: [] for name in ("timestamp_ns", "speed_kmh", "squeal", "level_db",
+                                       "train_id", "axle_id", "up", "day")}
     for rows, rng in tqdm(list(zip(blocks, block_streams, strict=True)), desc="simulating",
                           unit="block", disable=disable, leave=False):
         tr = trains.iloc[rows]
@@ -486,17 +495,26 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
         n_sq = int(squeal.sum())
         level[squeal] = np.round(design.squeal_threshold_db + rng.exponential(
             design.squeal_level_excess_mean_db, n_sq), 1)
-        parts.append(pd.DataFrame({
-            "timestamp_ns": ts // 10**6 * 10**6,  # millisecond resolution
-            "speed_kmh": np.maximum(np.round(speed, 1), 0.1),
-            "squeal": squeal, "level_db": level,
-            "train_id": (rows[train_of]).astype(np.int32), "axle_id": axle_id,
-            "direction": np.where(tr["up"].to_numpy()[train_of], "up", "down"),
-            "day": day,
-        }))
-    passes = pd.concat(parts, ignore_index=True)
-    passes = passes.sort_values(["timestamp_ns", "train_id", "axle_id"],
-                                kind="stable").reset_index(drop=True)
+        for name, values in (("timestamp_ns", ts // 10**6 * 10**6),  # millisecond resolution
+                             ("speed_kmh", np.maximum(np.round(speed, 1), 0.1)),
+                             ("squeal", squeal), ("level_db", level),
+                             ("train_id", (rows[train_of]).astype(np.int32)),
+                             ("axle_id", axle_id), ("up", tr["up"].to_numpy()[train_of]),
+                             ("day", day)):
+            columns[name].append(values)
+    # The passes in time order. They are made train by train and axle by axle, i.e. already
+    # in (train_id, axle_id) order, so a stable sort on the time alone is the (time, train_id,
+    # axle_id) order; sorting the arrays before making the table (and the text of the
+    # direction once, after) gives the same table as sorting the table, for less work.
+    columns = {name: np.concatenate(parts) for name, parts in columns.items()}
+    order = np.argsort(columns["timestamp_ns"], kind="stable")
+    columns = {name: values[order] for name, values in columns.items()}
+    passes = pd.DataFrame({
+        "timestamp_ns": columns["timestamp_ns"], "speed_kmh": columns["speed_kmh"],
+        "squeal": columns["squeal"], "level_db": columns["level_db"],
+        "train_id": columns["train_id"], "axle_id": columns["axle_id"],
+        "direction": _direction_text(columns["up"]), "day": columns["day"],
+    })
     days["n_passes"] = np.bincount(passes["day"], minlength=n_days)
     days["n_squeal"] = np.bincount(passes["day"], weights=passes["squeal"],
                                    minlength=n_days).astype(np.int64)
