@@ -391,3 +391,48 @@ def test_mle_of_noise_free_counts_converges_to_the_generating_values():
     fit = fitting.fit_squeal_model(days, KAPPA, method="mle")
     assert fit.alpha == pytest.approx(ALPHA, abs=1e-7)
     assert fit.beta == pytest.approx(BETA, abs=1e-7)
+
+
+def _mle_both_ways(days):
+    start = fitting._fit_bins(fitting.humidity_bins(days), KAPPA, 0.6, -0.0022)[0]
+    return (fitting._fit_mle(days, KAPPA, 0.6, -0.0022, start),
+            fitting._fit_mle_glm(days, KAPPA, 0.6, -0.0022, start))
+
+
+@pytest.mark.parametrize("seed, n_days", [(1000, 1096), (1001, 1096), (1200, 365), (3, 40)])
+def test_mle_by_fisher_scoring_is_statsmodels_glm(seed, n_days):
+    """fitting._fit_mle (Fisher scoring, squeal.probit) and _fit_mle_glm (statsmodels' IRLS):
+    the same estimates, quasi-binomial covariance and Pearson scale."""
+    from squeal import synthetic
+
+    (theta, cov, scale), (theta_glm, cov_glm, scale_glm) = _mle_both_ways(
+        synthetic.simulate_days(seed, n_days))
+    assert np.max(np.abs(theta - theta_glm)) < 1e-10
+    np.testing.assert_allclose(cov, cov_glm, rtol=1e-9)
+    assert scale == pytest.approx(scale_glm, rel=1e-12)
+
+
+def test_mle_of_expected_counts_by_fisher_scoring_and_by_glm():
+    """Noise-free expected counts (the large-campaign limit): the GLM's IRLS stalls and its
+    Newton fallback takes the covariance from the observed information, so only the estimates
+    agree as closely; the covariances agree to 1e-3."""
+    from squeal import synthetic
+
+    long = synthetic.simulate_days(999, 3000)
+    mu = models.friction_from_humidity(long["rh_percent"].to_numpy())
+    days = long[["n_passes", "rh_percent"]].assign(
+        n_squeal=long["n_passes"] * synthetic.squeal_probability_per_pass(mu))
+    (theta, cov, scale), (theta_glm, cov_glm, scale_glm) = _mle_both_ways(days)
+    assert np.max(np.abs(theta - theta_glm)) < 1e-10
+    np.testing.assert_allclose(cov, cov_glm, rtol=1e-3)
+    assert scale == pytest.approx(scale_glm, rel=1e-10)
+
+
+def test_mle_falls_back_to_the_glm_when_fisher_scoring_does_not_settle(monkeypatch):
+    from squeal import probit, synthetic
+
+    days = synthetic.simulate_days(1000, 365)
+    glm = _mle_both_ways(days)[1]
+    monkeypatch.setattr(probit, "fisher_scoring", lambda *a, **k: (np.zeros(2), math.nan))
+    fallback = fitting._fit_mle(days, KAPPA, 0.6, -0.0022, np.array([1.0, -1.0]))
+    assert np.max(np.abs(fallback[0] - glm[0])) < 1e-9

@@ -73,6 +73,32 @@ def merge_equal_rows(x, n, y, offset, keep=None):
     return distinct[:, :-1], per_fit(n), per_fit(y), distinct[:, -1], 1.0
 
 
+def pair_products(x) -> np.ndarray | None:
+    """x_i x_i' of each row, (rows, k^2), so that I of every fit is one matrix product; None
+    for more than four columns (rows x k^2 would not fit in memory; each fit's I is then
+    formed on its own)."""
+    k = x.shape[1]
+    return (x[:, :, None] * x[:, None, :]).reshape(-1, k * k) if k <= 4 else None
+
+
+def score_and_information(x, n, y, offset, theta, weights=1.0, pairs="auto"):
+    """The score U and the information I of the module docstring at each row of ``theta``
+    (G, k): arrays (G, k) and (G, k, k). ``n``, ``y``, ``weights``: (days,) or (G, days);
+    ``pairs``: :func:`pair_products` of ``x`` (computed when ``"auto"``)."""
+    if isinstance(pairs, str):
+        pairs = pair_products(x)
+    k = x.shape[1]
+    eta = theta @ x.T + offset
+    p = np.clip(ndtr(eta), 1e-300, 1.0 - 1e-16)
+    density = models.standard_normal_pdf(eta)
+    weight = density / (p * (1.0 - p)) * weights
+    score = ((y - n * p) * weight) @ x
+    info_weight = n * density * weight
+    info = (info_weight @ pairs).reshape(-1, k, k) if pairs is not None else np.stack(
+        [(x.T * w) @ x for w in info_weight])
+    return score, info
+
+
 def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
                    tolerance: float = 1e-12, fits_at_once: int = 48, merge: bool = True
                    ) -> tuple[np.ndarray, float]:
@@ -118,10 +144,7 @@ def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
     else:
         keep_weight = keep
     theta = np.broadcast_to(start, (n_fits, x.shape[1])).copy()
-    k = x.shape[1]
-    # x_i x_i' of each day, so that I of every fit is one matrix product (for a few columns;
-    # with many, days x k^2 would not fit in memory and each fit's I is formed on its own)
-    xx = (x[:, :, None] * x[:, None, :]).reshape(-1, k * k) if k <= 4 else None
+    xx = pair_products(x)
     last_step = 0.0
     with np.errstate(all="ignore"):
         for first in range(0, n_fits, fits_at_once):
@@ -132,14 +155,7 @@ def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
             y_b = y if np.ndim(y) == 1 else y[block]
             step = np.zeros_like(est)
             for _ in range(iterations):
-                eta = est @ x.T + offset
-                p = np.clip(ndtr(eta), 1e-300, 1.0 - 1e-16)
-                density = models.standard_normal_pdf(eta)
-                weight = density / (p * (1.0 - p)) * weights
-                score = ((y_b - n_b * p) * weight) @ x
-                info_weight = n_b * density * weight
-                info = (info_weight @ xx).reshape(-1, k, k) if xx is not None else np.stack(
-                    [(x.T * w) @ x for w in info_weight])
+                score, info = score_and_information(x, n_b, y_b, offset, est, weights, xx)
                 step = np.linalg.solve(info, score[:, :, None])[:, :, 0]
                 est = est + step
                 if np.max(np.abs(step)) < tolerance:  # converged: further steps change nothing
