@@ -115,3 +115,14 @@ def merged_fit(x, n, y, offset, kept):
 def test_rows_that_do_not_repeat_are_not_merged(counts):
     x, n, y, offset = counts
     assert probit.merge_equal_rows(x, n, y, offset) is None
+
+
+def test_distinct_rows_are_numpys_unique_rows():
+    rng = np.random.default_rng(8)
+    rows = np.column_stack([rng.integers(0, 4, 300), rng.choice([0.1, 0.2, 0.3], 300),
+                            np.full(300, -0.8)]).astype(float)
+    distinct, inverse = probit._distinct_rows(rows)
+    expected, expected_inverse = np.unique(rows, axis=0, return_inverse=True)
+    np.testing.assert_array_equal(distinct, expected)
+    np.testing.assert_array_equal(inverse, expected_inverse.reshape(-1))
+    np.testing.assert_array_equal(distinct[inverse], rows)
