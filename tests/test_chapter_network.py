@@ -87,3 +87,20 @@ def test_benchmark_numbers_are_the_committed_results(glued):
                         at.loc["squeal days --engine duckdb", "seconds"]
                         / at.loc["bare DuckDB SQL", "seconds"])
     assert glued["bench_peak_1e8"] == at.loc["squeal days --engine duckdb", "peak_mb"]
+    # the prose's "N sites in Z zones" on a machine of C cores: the generated networks' (the
+    # largest run copies one under new ids), zones by the generator's rule, site k in zone
+    # k mod (number of zones)
+    generated = bench[bench["rows"] < 5e8]
+    assert (generated["sites"] == glued["bench_sites"]).all()
+    assert glued["bench_zones"] == min(glued["bench_sites"], len(network.NETWORK_ZONES)) == 3
+    assert (bench["cpus"] == glued["bench_cpus"]).all()
+
+
+@pytest.mark.chapter
+def test_command_line_follows_the_parameters(glued):
+    """The commands the chapter prints make its network: its sites, seed and years, and its
+    per-site method."""
+    simulate, fit = glued["cli_commands"].splitlines()
+    assert simulate.split() == ["squeal", "simulate", "--sites", str(SMALL["n_sites"]),
+                                "--seed", "0", "--years", str(SMALL["fit_years"]), "--out", "N"]
+    assert fit.split()[-4:] == ["site", "--method", "mle", "--json"]
