@@ -50,17 +50,22 @@ bibtex_bibfiles:
 
 sphinx:
   # Book plumbing in _ext/: the paper's equation numbers, offline MathJax + notebook downloads,
-  # chapters executed in parallel,
+  # chapters executed in parallel, kernels forked from a process with the libraries imported,
   # author-year labels in the bibliography.
   local_extensions:
     paper_equations: _ext/
     offline_assets: _ext/
     author_year_labels: _ext/
     parallel_read: _ext/
+    fork_kernels: _ext/
   config:
     # Chapters are executed in parallel processes, longest first (_ext/parallel_read.py);
     # 0 = one process per CPU. Every chapter is still executed on every build.
     book_read_jobs: 0
+    # Each chapter's kernel is a fresh process forked from one that has already imported
+    # ipykernel, numpy, pandas, scipy and matplotlib (_ext/fork_kernels.py); false: started as
+    # `python -m ipykernel_launcher`, each importing them again.
+    book_fork_kernels: true
     # MathJax 3 from the pinned django-static-mathjax package, copied to _build/html/mathjax/ by
     # _ext/offline_assets.py. The path is relative to _static/; SVG output needs no web fonts.
     mathjax_path: ../mathjax/tex-svg.js

@@ -21,7 +21,8 @@ This extension
   slow again.
 
 Per page it also records the CPU time [s] of the processes the page's reading started and
-waited for -- the chapter's kernel (``resource.getrusage(RUSAGE_CHILDREN)`` around the read) --
+waited for -- the chapter's kernel (``resource.getrusage(RUSAGE_CHILDREN)`` around the read, plus
+the CPU of a kernel forked by ``_ext/fork_kernels.py``'s zygote, which reports it) --
 in ``_build/.chapter_cpu.json``: unlike the execution times, which include waiting for a CPU
 on a busy machine, these hardly depend on the load (``benchmarks/bench_book.py`` reports both).
 
@@ -133,7 +134,8 @@ def _longest_first(app, env, docnames: list[str]) -> None:
 
 def _children_cpu_s() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return usage.ru_utime + usage.ru_stime
+    forked = sys.modules.get("fork_kernels")  # kernels forked by its zygote: not our children
+    return usage.ru_utime + usage.ru_stime + (forked.reaped_kernels_cpu_s() if forked else 0.0)
 
 
 _CPU_AT_START: dict[str, float] = {}

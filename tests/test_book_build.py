@@ -1,7 +1,9 @@
 """The book build fails on a cell error: a book with the project's own _config.yml (and so its
-parallel chapter execution, ``_ext/parallel_read.py``) and one broken chapter must make
-``jupyter-book build -W --keep-going`` exit non-zero; with enough chapters they are executed
-in more than one process."""
+parallel chapter execution, ``_ext/parallel_read.py``, and its forked kernels,
+``_ext/fork_kernels.py``) and one broken chapter must make ``jupyter-book build -W --keep-going``
+exit non-zero; with enough chapters they are executed in more than one process, each in a
+kernel of its own that sees nothing another chapter left, and a book's outputs are the same
+with forked kernels and with kernels started the usual way."""
 
 from __future__ import annotations
 
@@ -32,26 +34,37 @@ kernelspec:
 
 ```{{code-cell}} ipython3
 import os
+import sys
 
+import numpy
+
+print(f"left by another chapter: {{getattr(numpy, 'chapter_mark', None)}}")
+numpy.chapter_mark = os.getpid()
 x = {expr}
-print(f"kernel parent {{os.getppid()}}")
+print(f"reading process {{os.environ['JPY_PARENT_PID']}} kernel {{os.getpid()}}")
 print(f"blas threads {{os.environ.get('OPENBLAS_NUM_THREADS')}}")
+print(f"libraries imported before the first cell: {{'scipy.stats' in sys.modules}}")
 ```
 """
 #: Pages of the test book: Sphinx reads in parallel only from 6 pages on.
 N_CHAPTERS = 7
 
 
-def build(tmp_path: Path, expr: str) -> subprocess.CompletedProcess:
+def build(tmp_path: Path, expr: str, chapter: str = NOTEBOOK,
+          fork_kernels: bool = True) -> subprocess.CompletedProcess:
     # The book's own configuration and every file it refers to.
     for name in ("_config.yml", "references.bib"):
         shutil.copy(ROOT / name, tmp_path / name)
+    config = (tmp_path / "_config.yml").read_text()
+    assert "book_fork_kernels: true" in config
+    (tmp_path / "_config.yml").write_text(config.replace(
+        "book_fork_kernels: true", f"book_fork_kernels: {str(fork_kernels).lower()}"))
     shutil.copytree(ROOT / "_ext", tmp_path / "_ext")  # the local Sphinx extensions
     chapters = "".join(f"  - file: ch{i}\n" for i in range(N_CHAPTERS))
     (tmp_path / "_toc.yml").write_text(f"format: jb-book\nroot: index\nchapters:\n{chapters}")
     (tmp_path / "index.md").write_text("# Index\n")
     for i in range(N_CHAPTERS):  # the last chapter carries the expression under test
-        (tmp_path / f"ch{i}.md").write_text(NOTEBOOK.format(
+        (tmp_path / f"ch{i}.md").write_text(chapter.format(
             expr=expr if i == N_CHAPTERS - 1 else "1 + 1"))
     env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
     return subprocess.run([str(JB), "build", str(tmp_path), "-W", "--keep-going"],
@@ -63,14 +76,22 @@ def test_book_build_succeeds_on_good_cell(tmp_path):
     result = build(tmp_path, "1 + 1")
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     html = tmp_path / "_build" / "html"
-    parents = set()
+    readers, kernels = set(), set()
     for i in range(N_CHAPTERS):
         page = (html / f"ch{i}.html").read_text()
-        parents |= set(re.findall(r"kernel parent (\d+)", page))
+        (reader, kernel), = re.findall(r"reading process (\d+) kernel (\d+)", page)
+        readers.add(reader)
+        kernels.add(kernel)
         # chapters run one per CPU, so each kernel's BLAS gets one thread
         assert "blas threads 1" in page
-    # every chapter executed, by kernels started from more than one reading process
-    assert len(parents) > 1, parents
+        # each kernel forked from the zygote, with the libraries already imported ...
+        assert "libraries imported before the first cell: True" in page
+        # ... and nothing another chapter set on a module reaches it
+        assert "left by another chapter: None" in page
+    # every chapter executed, each in a kernel of its own, started from more than one reading
+    # process
+    assert len(kernels) == N_CHAPTERS, kernels
+    assert len(readers) > 1, readers
     times = json.loads((tmp_path / "_build" / ".chapter_times.json").read_text())
     assert set(times) == {f"ch{i}" for i in range(N_CHAPTERS)}
     # the CPU time of each chapter's kernel: at least its start-up (about a second)
@@ -104,3 +125,65 @@ def test_chapters_are_ordered_by_the_longest_of_their_recent_times():
         history = parallel_read.merged_history(history, {"slow-when-cold": 4.0, "other": 7.0})
     assert len(history["slow-when-cold"]) == parallel_read.HISTORY  # bounded: it can get faster
     assert parallel_read._longest(history["slow-when-cold"]) == 4.0
+
+
+#: A chapter whose outputs are all deterministic: glued numbers, a table, a figure.
+DETERMINISTIC = """---
+jupytext:
+  text_representation:
+    format_name: myst
+kernelspec:
+  display_name: Python 3
+  language: python
+  name: python3
+---
+# A chapter
+
+```{{code-cell}} ipython3
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from myst_nb import glue
+from scipy import stats
+
+sample = np.random.default_rng({expr}).normal(size=400)
+loc, scale = stats.norm.fit(sample)
+glue("loc", float(loc))
+glue("scale", float(scale), display=False)
+pd.DataFrame({{"x": sample[:4], "cdf": stats.norm.cdf(sample[:4])}})
+```
+
+```{{code-cell}} ipython3
+fig, ax = plt.subplots(figsize=(3, 2))
+ax.hist(sample, bins=20)
+ax.set_title(f"scale {{scale:.3f}}");
+```
+
+The scale is {{glue:text}}`scale:.4f`.
+"""
+
+
+def _outputs(book: Path) -> dict[str, list]:
+    """Every code cell's outputs (text, HTML, PNG bytes as base64, glued values) per chapter."""
+    executed = book / "_build" / "jupyter_execute"
+    return {f"ch{i}": [cell["outputs"] for cell in
+                       json.loads((executed / f"ch{i}.ipynb").read_text())["cells"]
+                       if cell["cell_type"] == "code"]
+            for i in range(N_CHAPTERS)}
+
+
+@pytest.mark.slow
+def test_forked_kernels_give_the_same_book_as_kernels_started_the_usual_way(tmp_path):
+    forked, usual = tmp_path / "forked", tmp_path / "usual"
+    for folder, fork in ((forked, True), (usual, False)):
+        folder.mkdir()
+        result = build(folder, "7", chapter=DETERMINISTIC, fork_kernels=fork)
+        assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    outputs = _outputs(forked)
+    assert outputs == _outputs(usual)
+    # the comparison has something to compare: a glued number, a table and a figure
+    kinds = {key for cells in outputs["ch0"] for out in cells for key in out.get("data", {})}
+    assert {"text/plain", "text/html", "image/png"} <= kinds, kinds
+    for i in range(N_CHAPTERS):
+        page = (forked / "_build" / "html" / f"ch{i}.html").read_text()
+        assert page == (usual / "_build" / "html" / f"ch{i}.html").read_text()
