@@ -29,9 +29,10 @@ How it plugs in -- the documented extension point, a kernel provisioner:
   ``Popen``. Any other kernel command (not ``<this python> -m ipykernel_launcher``) is launched
   by ``LocalProvisioner`` unchanged.
 - It is registered under :data:`PROVISIONER` in the ``jupyter_client.kernel_provisioners``
-  entry-point group (``pyproject.toml``), and chosen by jupyter_client's documented
-  ``JUPYTER_DEFAULT_PROVISIONER_NAME`` in the environment of the build (set here at
-  ``config-inited``; the kernels' own environment does not get it).
+  entry-point group (``pyproject.toml``), and chosen as the default provisioner of the build
+  (``KernelProvisionerFactory.default_provisioner_name``, jupyter_client's configurable for
+  kernel specs that name none; set here at ``config-inited``, before the reading processes are
+  forked, and put back at the end).
 
 Why hand-written: the standard library's fork server (``multiprocessing`` ``forkserver`` with
 ``set_forkserver_preload``) belongs to the one process that started it -- Sphinx reads each
@@ -79,7 +80,7 @@ PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "numpy", "pyarrow", "pya
            "pyarrow.compute", "pyarrow.csv", "scipy.special", "scipy.stats", "scipy.optimize",
            "scipy.integrate", "matplotlib", "matplotlib.pyplot", "myst_nb.ext.glue")
 #: The environment variables only the build needs; a kernel's environment is as without them.
-BUILD_ONLY_ENV = (ADDRESS_ENV, "JUPYTER_DEFAULT_PROVISIONER_NAME")
+BUILD_ONLY_ENV = (ADDRESS_ENV,)
 _HEADER = struct.Struct("!I")
 
 
@@ -358,6 +359,12 @@ def _registered() -> bool:
     return bool(entry_points(group="jupyter_client.kernel_provisioners", name=PROVISIONER))
 
 
+def _factory():
+    from jupyter_client.provisioning.factory import KernelProvisionerFactory
+
+    return KernelProvisionerFactory.instance()
+
+
 def start_zygote(app, config) -> None:
     if not config.book_fork_kernels or _ZYGOTE:
         return
@@ -377,9 +384,11 @@ def start_zygote(app, config) -> None:
         [sys.executable, str(Path(__file__).resolve()), "--serve", str(listener.fileno())],
         pass_fds=[listener.fileno()], stdin=subprocess.DEVNULL)
     listener.close()  # the zygote holds it; connections wait in its backlog until it is ready
-    _ZYGOTE.update(process=process, folder=folder, owner=os.getpid())
+    factory = _factory()
+    _ZYGOTE.update(process=process, folder=folder, owner=os.getpid(),
+                   default=factory.default_provisioner_name)
     os.environ[ADDRESS_ENV] = address
-    os.environ["JUPYTER_DEFAULT_PROVISIONER_NAME"] = PROVISIONER
+    factory.default_provisioner_name = PROVISIONER
 
 
 def stop_zygote(app=None, exception=None) -> None:
@@ -388,6 +397,7 @@ def stop_zygote(app=None, exception=None) -> None:
     process = _ZYGOTE.pop("process")
     for name in BUILD_ONLY_ENV:
         os.environ.pop(name, None)
+    _factory().default_provisioner_name = _ZYGOTE.pop("default")
     process.terminate()
     try:
         process.wait(timeout=10)

@@ -35,10 +35,11 @@ def zygote(monkeypatch):
         monkeypatch.setenv(name, value)
     monkeypatch.setattr(sys, "path", [str(ROOT / "_ext"), *sys.path])  # as Sphinx has it
     fork_kernels.start_zygote(None, _Config())
-    assert os.environ["JUPYTER_DEFAULT_PROVISIONER_NAME"] == fork_kernels.PROVISIONER
+    assert fork_kernels._factory().default_provisioner_name == fork_kernels.PROVISIONER
     yield fork_kernels._ZYGOTE["process"]
     fork_kernels.stop_zygote()
     assert fork_kernels.ADDRESS_ENV not in os.environ
+    assert fork_kernels._factory().default_provisioner_name == "local-provisioner"
 
 
 def _run(kc, code: str) -> tuple[str, dict]:
@@ -118,10 +119,12 @@ def test_the_zygote_holds_only_the_preloaded_libraries():
 
 def test_without_the_zygote_kernels_start_the_usual_way(monkeypatch):
     monkeypatch.delenv(fork_kernels.ADDRESS_ENV, raising=False)
-    monkeypatch.setenv("JUPYTER_DEFAULT_PROVISIONER_NAME", fork_kernels.PROVISIONER)
+    monkeypatch.setattr(fork_kernels._factory(), "default_provisioner_name",
+                        fork_kernels.PROVISIONER)
     monkeypatch.setattr(sys, "path", [str(ROOT / "_ext"), *sys.path])
     km, kc = _start()
     try:
+        assert type(km.provisioner).__name__ == "ForkedKernelProvisioner"
         out, _ = _run(kc, "import os, sys\nprint(os.getppid(), 'scipy.stats' in sys.modules)")
         parent, preloaded = out.split()
         assert int(parent) == os.getpid() and preloaded == "False"
