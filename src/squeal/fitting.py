@@ -61,6 +61,8 @@ from squeal.paper import paper_value
 from squeal.results import Field, field_values
 
 METHODS = ("bins", "mle")
+#: How the intervals of alpha and beta are made (``fit_squeal_model(interval=...)``).
+INTERVALS = ("block", "month", "days")
 #: Column of the coefficient table for the target of a fit of synthetic data.
 TARGET_COLUMN = "target"
 #: Columns of the per-day table this module reads (the ``squeal.daytable`` contract).
@@ -196,14 +198,23 @@ class SquealFit(results.Reported):
     covariance : numpy.ndarray
         2 x 2 covariance of (alpha, beta) behind the intervals (NaN where undefined).
     se_method : str
-        How it was estimated: a delete-one-month jackknife (when the days carry dates and span
-        at least :data:`MIN_JACKKNIFE_MONTHS` calendar months; intervals then use Student's t
-        with months - 1 degrees of freedom) or "independent days" (the formulas of the module
-        docstring, normal quantile).
+        How it was estimated, in words: a delete-one-block or delete-one-month jackknife
+        (when the days carry dates and span at least :data:`MIN_JACKKNIFE_MONTHS` calendar
+        months; intervals then use Student's t with groups - 1 degrees of freedom) or
+        "independent days" (the formulas of the module docstring, normal quantile).
     n_months : int
-        Calendar months of the jackknife (0 for independent days).
+        Calendar months spanned by a jackknife's days (0 for independent days).
     covariance_independent_days : numpy.ndarray
         The independent-days covariance (kept for comparison).
+    interval : str
+        ``"block"``, ``"month"`` or ``"days"`` (:data:`INTERVALS`): the kind used.
+    n_blocks, block_days : int
+        Groups of the jackknife (blocks or months; 0 for independent days) and, for
+        ``"block"``, the block length [days] chosen from the data
+        (:func:`squeal.jackknife.choose_block_days`).
+    persistence_c, persistence_phi : float
+        The residuals' persistence behind that choice (:func:`squeal.jackknife.persistence`;
+        NaN unless ``"block"``).
     kappa : float
         <V>/(sqrt2 sigma_V) used, eq (15) [-].
     bins : pandas.DataFrame
@@ -247,6 +258,47 @@ class SquealFit(results.Reported):
     log_likelihood: float = math.nan
     aic: float = math.nan
     dispersion_bin_means: float = math.nan
+    interval: str = "days"
+    n_blocks: int = 0
+    block_days: int = 0
+    persistence_c: float = math.nan
+    persistence_phi: float = math.nan
+
+    @property
+    def interval_df(self) -> float:
+        """Degrees of freedom of the intervals' Student t: jackknife groups - 1 (NaN for the
+        independent-days covariance, whose intervals use the normal law)."""
+        return float(self.n_blocks - 1) if self.n_blocks else math.nan
+
+    @property
+    def joint_quantile(self) -> float:
+        """The bound q of the joint region {theta: (theta - est)' C^-1 (theta - est) <= q} of
+        (alpha, beta) at level ``confidence``, C = :attr:`covariance`: Hotelling's
+        2 nu / (nu - 1) F_{2, nu - 1} for a jackknife on nu = :attr:`interval_df` degrees of
+        freedom, chi^2_2 for the independent-days covariance."""
+        nu = self.interval_df
+        if not math.isfinite(nu):
+            return float(stats.chi2.ppf(self.confidence, 2))
+        if nu <= 1:
+            return math.nan
+        return float(2.0 * nu / (nu - 1.0) * stats.f.ppf(self.confidence, 2, nu - 1.0))
+
+    def joint_statistic(self, alpha: float, beta: float) -> float:
+        """(theta - est)' C^-1 (theta - est) of the point (``alpha``, ``beta``) [-]; NaN
+        where the covariance is undefined or singular."""
+        d = np.array([alpha - self.alpha, beta - self.beta])
+        c = np.asarray(self.covariance, dtype=float)
+        det = c[0, 0] * c[1, 1] - c[0, 1] ** 2
+        if not (np.all(np.isfinite(c)) and det > 0):
+            return math.nan
+        return float((d[0] ** 2 * c[1, 1] + d[1] ** 2 * c[0, 0] - 2 * d[0] * d[1] * c[0, 1])
+                     / det)
+
+    def joint_covers(self, alpha: float, beta: float) -> bool | None:
+        """Whether the joint region of (alpha, beta) (:attr:`joint_quantile`) contains the
+        point; None where it is undefined."""
+        t2, q = self.joint_statistic(alpha, beta), self.joint_quantile
+        return None if not (math.isfinite(t2) and math.isfinite(q)) else bool(t2 <= q)
 
     def probability(self, rh_percent):
         """The fitted P(squeal per axle pass) at relative humidity ``rh_percent`` [%]."""
@@ -331,7 +383,7 @@ class SquealFit(results.Reported):
                  f"{self.mu_intercept:g} + ({self.mu_slope_per_rh_percent:g}) H [H in %RH]")
         notes = [f"model: {model}",
                  f"intervals ({self.confidence * 100:g} %): {self.se_method}"
-                 + ("" if self.n_months else
+                 + ("" if self.n_blocks else
                     " (too few calendar months for a month jackknife; days are serially "
                     "correlated, so these intervals are likely too narrow)")]
         title = (f"Fit of eq (16) to daily squeal counts, method {self.method} "
@@ -569,7 +621,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
                      bin_width_percent: float = 10.0,
                      mu_intercept: float = paper_value("mu_intercept"),
                      mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-                     confidence: float = 0.95) -> SquealFit:
+                     confidence: float = 0.95, interval: str = "month") -> SquealFit:
     """Fit alpha and beta of eq (16) to a per-day table (see the module docstring).
 
     Parameters
@@ -588,6 +640,11 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
         mu(H) = mu_intercept + mu_slope_per_rh_percent H, eq (14) by default.
     confidence : float
         Level of the intervals of alpha, beta and of the bin means.
+    interval : {"block", "month", "days"}
+        How the intervals are made (:data:`INTERVALS`): a delete-one-block jackknife with
+        blocks chosen from the data, a delete-one-month jackknife (default), or the
+        independent-days covariance; the jackknives need :data:`MIN_JACKKNIFE_MONTHS`
+        calendar months of dated days, else the independent-days covariance is used.
 
     Raises
     ------
@@ -597,6 +654,9 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
     """
     if method not in METHODS:
         raise SquealError(f"unknown fit method {method!r}; choose one of {', '.join(METHODS)}")
+    if interval not in INTERVALS:
+        raise SquealError(f"unknown interval {interval!r}; choose one of "
+                          f"{', '.join(INTERVALS)}")
     if not math.isfinite(kappa):
         raise SquealError(f"kappa must be finite, got {kappa}")
     mu_slope = float(mu_slope_per_rh_percent)
@@ -611,34 +671,38 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
         dispersion_bin_means = math.nan
     alpha, beta = float(params[0]), float(params[1])
 
-    # Intervals: a delete-one-month jackknife when the data span enough calendar months (it
-    # allows for any overdispersion and for correlation between the days of a month), else
-    # the independent-days covariance.
+    # Intervals (module docstring): a delete-one-block jackknife, blocks chosen from the
+    # residuals' persistence ("block", the default), or of calendar months ("month"), when
+    # the data span enough calendar months; else the independent-days covariance.
     month = calendar_month_index(days)
     n_months = 0 if month is None else int(month.max()) + 1
-    estimates = None
-    if n_months >= MIN_JACKKNIFE_MONTHS:
-        rh_d = days["rh_percent"].to_numpy(float)
-        if method == "bins":
-            bin_d = humidity_bin_index(rh_d, humidity_bin_edges(bin_width_percent))
-            estimates = jackknife.bins_fit_estimates(
-                rh_d, daily_squeal_fraction(days), bin_d, month, len(bins), kappa, mu_intercept,
-                mu_slope, params, refit=lambda rh, p: _least_squares_bins(
-                    rh, p, kappa, mu_intercept, mu_slope, params))
-        else:
-            estimates = jackknife.mle_fit_estimates(
-                models.friction_from_humidity(rh_d, mu_intercept, mu_slope),
-                days["n_passes"].to_numpy(float), days["n_squeal"].to_numpy(float), month,
-                kappa, params)
+    groups, block = None, None
+    if interval != "days" and n_months >= MIN_JACKKNIFE_MONTHS:
+        groups = month
+        if interval == "block":
+            offsets = jackknife.day_offsets(days)
+            block = jackknife.choose_block_days(offsets, jackknife.pearson_residuals(
+                days["n_passes"], days["n_squeal"], squeal_probability_fitted(
+                    days["rh_percent"].to_numpy(float), params[0], params[1], kappa,
+                    mu_intercept, mu_slope)))
+            groups = jackknife.block_index(offsets, block.block_days)
+    estimates = None if groups is None else _group_estimates(
+        days, method, groups, len(bins), bin_width_percent, kappa, mu_intercept, mu_slope,
+        params)
     if estimates is not None:
         covariance = jackknife.covariance(estimates)
-        quantile = float(stats.t.ppf(0.5 + confidence / 2.0, n_months - 1))
-        se_method = f"delete-one-month jackknife over {n_months} calendar months"
+        n_blocks = len(estimates)
+        quantile = float(stats.t.ppf(0.5 + confidence / 2.0, n_blocks - 1))
+        se_method = (f"delete-one-month jackknife over {n_months} calendar months"
+                     if block is None else
+                     f"delete-one-block jackknife over {n_blocks} blocks of "
+                     f"{block.block_days} days (chosen from the residuals' persistence)")
+        interval_kind = "month" if block is None else "block"
     else:
         covariance = cov_days
         quantile = float(stats.norm.ppf(0.5 + confidence / 2.0))
         se_method = "independent days"
-        n_months = 0
+        n_months, n_blocks, block, interval_kind = 0, 0, None, "days"
     alpha_ci, beta_ci = (normal_interval(v, covariance[i, i], quantile)
                          for i, v in enumerate((alpha, beta)))
 
@@ -655,12 +719,33 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
         mu_intercept=float(mu_intercept),
         mu_slope_per_rh_percent=mu_slope, bin_width_percent=float(bin_width_percent),
         confidence=float(confidence), bins=bins, r2_pearson=r2_pearson,
+        interval=interval_kind, n_blocks=n_blocks,
+        block_days=0 if block is None else block.block_days,
+        persistence_c=math.nan if block is None else block.c,
+        persistence_phi=math.nan if block is None else block.phi,
         r2_determination=r2_determination,
         dispersion=likelihood.dispersion, log_likelihood=likelihood.log_likelihood,
         aic=likelihood.aic, dispersion_bin_means=dispersion_bin_means,
         n_days=int(len(days)), n_passes=int(days["n_passes"].sum()),
         n_squeal=int(days["n_squeal"].sum()),
     )
+
+
+def _group_estimates(days, method, groups, n_bins, bin_width_percent, kappa, mu_intercept,
+                     mu_slope, params):
+    """Leave-one-group-out (alpha, beta) of the fit (:mod:`squeal.jackknife`), None if one
+    cannot be fitted."""
+    rh_d = days["rh_percent"].to_numpy(float)
+    if method == "bins":
+        bin_d = humidity_bin_index(rh_d, humidity_bin_edges(bin_width_percent))
+        return jackknife.bins_fit_estimates(
+            rh_d, daily_squeal_fraction(days), bin_d, groups, n_bins, kappa, mu_intercept,
+            mu_slope, params, refit=lambda rh, p: _least_squares_bins(
+                rh, p, kappa, mu_intercept, mu_slope, params))
+    return jackknife.mle_fit_estimates(
+        models.friction_from_humidity(rh_d, mu_intercept, mu_slope),
+        days["n_passes"].to_numpy(float), days["n_squeal"].to_numpy(float), groups, kappa,
+        params)
 
 
 def kappa_of_used_passes(mean_speed_kmh: float, sd_speed_kmh: float,

@@ -10,12 +10,34 @@ full-data estimate and run for every month side by side: Gauss-Newton steps for 
 (:func:`mle_fit_estimates`, through :func:`squeal.probit.fisher_scoring`). Pure functions of
 arrays; the model is eq (16) through :func:`squeal.models.erf_argument_complex` and eq (14)
 through :func:`squeal.models.friction_from_humidity`.
+
+**Blocks chosen from the data** (:func:`choose_block_days`, the default intervals of
+:mod:`squeal.fitting`). A delete-one-block jackknife treats blocks as independent, so the
+covariance of neighbouring blocks is lost: for blocks of b days of a stationary day series with
+autocorrelation rho_l its variance is a share
+
+    R(b) = [1 + 2 sum_{l<b} (1 - l/b) rho_l] / [1 + 2 sum_{l>=1} rho_l]
+
+of the true one (the Bartlett weights of a block sum). The day table's own Pearson residuals
+(y_d - n_d P_d) / sqrt(n_d P_d (1 - P_d)) at the fitted P measure rho_l
+(:func:`residual_autocorrelation`, on the calendar, gaps allowed), and rho_l = c phi^l -- a
+persistent part plus independent day-to-day (binomial) noise -- is fitted to lags 1 to
+:data:`MAX_LAG_DAYS` (:func:`persistence`; an ASSUMPTION about the form, checked on the
+synthetic stand-in in ``benchmarks/results/coverage.csv``). The block is the shortest with
+R(b) >= :data:`BLOCK_VARIANCE_SHARE` (:func:`block_variance_share`), at most a
+:data:`MIN_BLOCKS`-th of the span. Why not calendar months: on the synthetic stand-in the
+residuals' persistence (phi ~ 0.9, a rail-head contamination spell) makes R(month) ~ 0.77, and
+the month jackknife's intervals cover the target about 93 % of the time, its joint region
+about 90 % (``benchmarks/bench_coverage.py``).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
+from scipy import optimize
 from scipy.special import ndtr
 
 from squeal import models, probit
@@ -24,6 +46,12 @@ from squeal.models import SQRT2
 
 #: Fewest calendar months for which the intervals come from a delete-one-month jackknife.
 MIN_JACKKNIFE_MONTHS = 6
+#: Share of the variance a delete-one-block jackknife must keep, R(b) (module docstring).
+BLOCK_VARIANCE_SHARE = 0.95
+#: Fewest blocks: the block is at most the span / MIN_BLOCKS days long.
+MIN_BLOCKS = 8
+#: Longest lag of the residual autocorrelation the persistence is fitted to [days].
+MAX_LAG_DAYS = 60
 
 
 def calendar_month_index(days: pd.DataFrame) -> np.ndarray | None:
@@ -32,6 +60,115 @@ def calendar_month_index(days: pd.DataFrame) -> np.ndarray | None:
         return None
     dates = pd.DatetimeIndex(pd.to_datetime(days["date"]))
     return pd.factorize(np.asarray(dates.year * 12 + dates.month))[0]
+
+
+def day_offsets(days: pd.DataFrame) -> np.ndarray | None:
+    """Days since the table's first date, 0, 1, ... (gaps kept; None without ``date``)."""
+    if "date" not in days.columns:
+        return None
+    dates = pd.DatetimeIndex(pd.to_datetime(days["date"])).normalize()
+    return np.asarray((dates - dates.min()) // pd.Timedelta(days=1), dtype=np.int64)
+
+
+def residual_autocorrelation(offsets, residuals, max_lag: int) -> np.ndarray:
+    """rho_1 .. rho_max_lag of a day series on the calendar (``offsets``: day numbers, gaps
+    allowed): sum over the pairs l days apart of r_t r_{t+l} / their number, over the mean
+    square, with r centred (NaN at a lag without pairs).
+
+    >>> r = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+    >>> residual_autocorrelation(np.arange(6), r, 2).round(3).tolist()
+    [-1.0, 1.0]
+    """
+    offsets = np.asarray(offsets, dtype=np.int64)
+    r = np.asarray(residuals, dtype=float)
+    r = r - r.mean()
+    span = int(offsets.max()) + 1
+    z, seen = np.zeros(span), np.zeros(span)
+    z[offsets], seen[offsets] = r, 1.0
+    mean_square = float(np.sum(r**2) / r.size)
+    out = np.full(max_lag, np.nan)
+    for lag in range(1, min(max_lag, span - 1) + 1):
+        pairs = float(seen[:-lag] @ seen[lag:])
+        if pairs > 0 and mean_square > 0:
+            out[lag - 1] = float(z[:-lag] @ z[lag:]) / pairs / mean_square
+    return out
+
+
+def persistence(acf) -> tuple[float, float]:
+    """(c, phi) of rho_l = c phi^l fitted by least squares to ``acf`` (rho_1, rho_2, ...),
+    0 <= c <= 1, 0 <= phi <= 0.995: a persistent part (an AR(1) of lag-one autocorrelation phi)
+    that makes up a share c of the day-to-day variance, plus independent noise.
+
+    >>> c, phi = persistence(0.2 * 0.8 ** np.arange(1, 31))
+    >>> round(c, 3), round(phi, 3)
+    (0.2, 0.8)
+    """
+    acf = np.asarray(acf, dtype=float)
+    lags = np.arange(1, acf.size + 1)
+    ok = np.isfinite(acf)
+    if ok.sum() < 2:
+        return 0.0, 0.0
+    start = [float(np.clip(acf[ok][0], 0.01, 0.99)), 0.5]
+    fit = optimize.least_squares(lambda p: p[0] * p[1] ** lags[ok] - acf[ok], start,
+                                 bounds=([0.0, 0.0], [1.0, 0.995]))
+    return float(fit.x[0]), float(fit.x[1])
+
+
+def block_variance_share(block_days, c: float, phi: float):
+    """R(b) of the module docstring for rho_l = c phi^l: the share of an estimate's variance
+    a delete-one-block jackknife of blocks of b days keeps [-].
+
+    >>> round(float(block_variance_share(30, 0.15, 0.9)), 3)
+    0.767
+    >>> float(block_variance_share(1, 0.0, 0.9))
+    1.0
+    """
+    b = np.asarray(block_days, dtype=float)
+    if phi <= 0.0 or c <= 0.0:
+        return np.ones_like(b) if b.ndim else 1.0
+    lost = 2.0 * c * phi * (1.0 - phi**b) / (b * (1.0 - phi) ** 2)
+    return 1.0 - lost / (1.0 + 2.0 * c * phi / (1.0 - phi))
+
+
+@dataclass(frozen=True)
+class BlockChoice:
+    """The block of a delete-one-block jackknife chosen from a day table's residuals:
+    ``block_days`` [days], the fitted persistence ``c``, ``phi`` (:func:`persistence`) and
+    ``variance_share`` R(block_days) (:func:`block_variance_share`)."""
+
+    block_days: int
+    c: float
+    phi: float
+    variance_share: float
+
+
+def choose_block_days(offsets, residuals, share: float = BLOCK_VARIANCE_SHARE,
+                      min_blocks: int = MIN_BLOCKS, max_lag: int = MAX_LAG_DAYS
+                      ) -> BlockChoice:
+    """The shortest block b [days] with R(b) >= ``share`` for the persistence of the day
+    residuals, at most span // ``min_blocks`` days (module docstring)."""
+    offsets = np.asarray(offsets, dtype=np.int64)
+    span = int(offsets.max()) + 1
+    longest = max(1, span // min_blocks)
+    c, phi = persistence(residual_autocorrelation(offsets, residuals,
+                                                  max(2, min(max_lag, span // 4))))
+    b = np.arange(1, longest + 1)
+    enough = np.flatnonzero(block_variance_share(b, c, phi) >= share)
+    block = int(b[enough[0]]) if enough.size else longest
+    return BlockChoice(block, c, phi, float(block_variance_share(block, c, phi)))
+
+
+def block_index(offsets, block_days: int) -> np.ndarray:
+    """0, 1, 2, ... for the consecutive block of ``block_days`` days each day falls in
+    (blocks without days are skipped)."""
+    return pd.factorize(np.asarray(offsets, dtype=np.int64) // int(block_days), sort=True)[0]
+
+
+def pearson_residuals(n_passes, n_squeal, probability) -> np.ndarray:
+    """(y - n P) / sqrt(n P (1 - P)) of each day's counts at the fitted P [-]."""
+    n = np.asarray(n_passes, dtype=float)
+    p = np.clip(np.asarray(probability, dtype=float), 1e-12, 1.0 - 1e-12)
+    return (np.asarray(n_squeal, dtype=float) - n * p) / np.sqrt(n * p * (1.0 - p))
 
 
 def bins_fit_estimates(rh_d, p_d, bin_d, group_d, n_bins, kappa, mu_intercept, mu_slope,
@@ -101,8 +238,8 @@ def mle_fit_estimates(mu_d, n_d, y_d, group_d, kappa, theta, iterations: int = 8
 
 
 def covariance(estimates) -> np.ndarray:
-    """(G-1)/G sum_g (theta_g - mean)(theta_g - mean)' of the G leave-one-month-out
-    estimates (rows of ``estimates``)."""
+    """(G-1)/G sum_g (theta_g - mean)(theta_g - mean)' of the G leave-one-group-out (month or
+    block) estimates (rows of ``estimates``)."""
     g = len(estimates)
     centred = estimates - estimates.mean(axis=0)
     return (g - 1) / g * centred.T @ centred

@@ -73,7 +73,7 @@ def interval_table(days: pd.DataFrame, kappa: float, confidence: float = 0.95,
         rho = bb.rho
     if "jackknife" in intervals:
         jack = fitting.fit_squeal_model(days, kappa, method="mle", confidence=confidence,
-                                        **line)
+                                        interval="month", **line)
         n_months = jack.n_months
         if jack.n_months:
             t = float(stats.t.ppf(0.5 + confidence / 2.0, jack.n_months - 1))

@@ -79,8 +79,9 @@ def slope_test(fit) -> dict:
     """Test of beta = 0 in eq (16) with the fit's covariance [-].
 
     The statistic is beta / se(beta), with se from ``fit.covariance``; when the covariance is
-    a month jackknife (``fit.n_months`` > 0) the reference law is Student's t with months - 1
-    degrees of freedom, otherwise the normal law -- the same choices as the fit's intervals.
+    a jackknife (``fit.n_blocks`` > 0: blocks or months) the reference law is Student's t with
+    ``fit.interval_df`` = groups - 1 degrees of freedom, otherwise the normal law -- the same
+    choices as the fit's intervals.
 
     Returns
     -------
@@ -90,8 +91,8 @@ def slope_test(fit) -> dict:
     """
     se = float(math.sqrt(fit.covariance[1, 1]))
     statistic = float(fit.beta) / se
-    if fit.n_months > 0:
-        df = float(fit.n_months - 1)
+    if fit.n_blocks > 0:
+        df = float(fit.interval_df)
         p_value = float(2.0 * stats.t.sf(abs(statistic), df))
     else:
         df = math.nan

@@ -1,0 +1,73 @@
+"""Coverage study: do the fits' 95 % intervals of alpha, beta contain the target 95 % of the time?
+
+Runs :func:`squeal.coverage.network_interval_study` -- N SYNTHETIC three-year campaigns of each
+site design of ``squeal simulate --sites 3`` (the issue-14 command's sites S01-S03), fitted by
+both methods (bins, mle) with every interval kind of :func:`squeal.fitting.fit_squeal_model`
+(``block``: delete-one-block jackknife, blocks chosen from the residuals; ``month``: delete-one-
+calendar-month jackknife; ``days``: independent days) -- and writes per site, method and
+interval the coverage of the target (:func:`squeal.recovery.closed_form_target`) for alpha,
+beta and the joint region, each with its Monte Carlo standard error, and the median standard
+error against the spread of the estimates (:func:`squeal.coverage.coverage_table`).
+
+    .venv/bin/python benchmarks/bench_coverage.py --campaigns 1000 \
+        [--results benchmarks/results/coverage.csv] [--workers 2]
+
+The campaigns are the generator's day-level version (``synthetic.simulate_days``: the same days,
+RH, friction and passes as the pass-by-pass campaign, counts drawn per day), seeds 0, 1, ...
+(site k from k N). Deterministic: the same arguments give the same table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import pandas as pd
+
+from squeal import coverage
+
+
+def _one_site(args):
+    k, site, design, n_days, n_campaigns, seed = args
+    study = coverage.interval_study(design, n_days, n_campaigns, seed + k * n_campaigns)
+    return study.assign(site=site)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--campaigns", type=int, default=200, help="campaigns per site design")
+    p.add_argument("--sites", type=int, default=3)
+    p.add_argument("--years", type=float, default=3.0)
+    p.add_argument("--seed", type=int, default=0, help="first campaign seed")
+    p.add_argument("--workers", type=int, default=1, help="processes (one site each)")
+    p.add_argument("--results", type=Path, help="write the coverage table as CSV")
+    args = p.parse_args(argv)
+    start = time.perf_counter()
+    jobs = [(k, site, design, n_days, args.campaigns, args.seed)
+            for k, (site, (design, n_days)) in enumerate(
+                coverage.site_designs(args.sites, 0, args.years).items())]
+    if args.workers > 1:
+        with ProcessPoolExecutor(args.workers) as pool:
+            parts = list(pool.map(_one_site, jobs))
+    else:
+        parts = [_one_site(j) for j in jobs]
+    study = pd.concat(parts, ignore_index=True)
+    table = coverage.coverage_table(study)
+    pooled = coverage.pooled_coverage(table)
+    seconds = time.perf_counter() - start
+    with pd.option_context("display.width", 200, "display.max_columns", 30):
+        print(table.round(4).to_string())
+        print("\npooled over sites:")
+        print(pooled.round(4).to_string())
+    print(f"\n{len(study)} fits in {seconds:.0f} s", file=sys.stderr)
+    if args.results:
+        args.results.parent.mkdir(parents=True, exist_ok=True)
+        table.round(5).to_csv(args.results, lineterminator="\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

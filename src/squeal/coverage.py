@@ -1,0 +1,138 @@
+"""The coverage study: how often each kind of interval of eq (16)'s alpha, beta contains the target.
+
+For each site design of a SYNTHETIC network (:func:`squeal.network.network_sites`, the sites
+of ``squeal simulate --sites N``) this fits many campaigns of the generator's day-level version
+(:func:`squeal.synthetic.simulate_days`, seeds ``seed``, ``seed + 1``, ...) by each method and
+each kind of interval of :func:`squeal.fitting.fit_squeal_model` (:data:`squeal.fitting.
+INTERVALS`), and scores them against the target each method converges to on that design
+(:func:`squeal.recovery.closed_form_target`) -- not the generating values, which the closed
+form of eq (16) does not reach on a truncated speed law. :func:`interval_study` gives one row
+per campaign, method and interval; :func:`coverage_table` the coverage of alpha, of beta and of
+the joint region of (alpha, beta) (:meth:`squeal.fitting.SquealFit.joint_covers`) with their
+Monte Carlo standard errors sqrt(p (1 - p) / N), and the median standard error against the
+spread of the estimates over campaigns. ``benchmarks/bench_coverage.py`` runs it and writes
+``benchmarks/results/coverage.csv``. Every campaign here is SYNTHETIC.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from squeal import fitting, models, recovery, synthetic
+from squeal.errors import SquealError
+
+#: Columns of :func:`coverage_table`, after the (site, method, interval) index.
+COVERAGE_COLUMNS = (
+    "n_campaigns", "alpha_coverage", "alpha_coverage_mc_se", "beta_coverage",
+    "beta_coverage_mc_se", "joint_coverage", "joint_coverage_mc_se", "alpha_se_median",
+    "alpha_sd", "beta_se_median", "beta_sd", "alpha_bias", "beta_bias", "groups_median",
+    "block_days_median")
+
+
+def site_designs(n_sites: int = 3, seed: int = 0, years: float = 3.0) -> dict:
+    """``{site: (CampaignDesign, n_days)}`` of the synthetic network ``squeal simulate --sites
+    n_sites --seed seed --years years`` writes (its campaign seeds are not used here)."""
+    from squeal import network
+
+    return {site: (design, synthetic.n_days_of_years(years, design))
+            for site, _, design in network.network_sites(n_sites, seed)}
+
+
+def interval_study(design: synthetic.CampaignDesign, n_days: int, n_campaigns: int,
+                   seed: int = 0, methods=fitting.METHODS, intervals=fitting.INTERVALS,
+                   **fit_kwargs) -> pd.DataFrame:
+    """Fit ``n_campaigns`` synthetic campaigns of ``design`` (``n_days`` each) by every method
+    and interval kind; one row per campaign, method and interval.
+
+    kappa is eq (15) of the design's speed law (as :func:`squeal.recovery.closed_form_target`
+    assumes). Columns: ``seed``, ``method``, ``interval``, ``alpha``, ``beta``, ``alpha_se``,
+    ``beta_se``, the interval ends ``alpha_lo`` ... ``beta_hi``, ``target_alpha``,
+    ``target_beta``, ``alpha_covers``, ``beta_covers``, ``joint_covers`` (of the target),
+    ``groups`` (jackknife groups; 0 for independent days) and ``block_days``. Campaigns a
+    method cannot fit are left out.
+    """
+    kappa = float(models.speed_ratio_kappa(design.mean_speed_kmh, design.sd_speed_kmh))
+    width = fit_kwargs.get("bin_width_percent", 10.0)
+    targets = {m: recovery.closed_form_target(design, n_days, m, width, kappa)
+               for m in methods}
+    rows = []
+    for s in range(seed, seed + n_campaigns):
+        days = synthetic.simulate_days(s, n_days, design=design)
+        for method in methods:
+            ta, tb = targets[method]
+            for interval in intervals:
+                try:
+                    f = fitting.fit_squeal_model(days, kappa, method=method, interval=interval,
+                                                 **fit_kwargs)
+                except SquealError:
+                    continue
+                (a_lo, a_hi), (b_lo, b_hi) = (ci or (math.nan, math.nan)
+                                              for ci in (f.alpha_ci, f.beta_ci))
+                rows.append({
+                    "seed": s, "method": method, "interval": interval,
+                    "alpha": f.alpha, "beta": f.beta, "alpha_se": f.alpha_se,
+                    "beta_se": f.beta_se, "alpha_lo": a_lo, "alpha_hi": a_hi,
+                    "beta_lo": b_lo, "beta_hi": b_hi, "target_alpha": ta, "target_beta": tb,
+                    "alpha_covers": a_lo <= ta <= a_hi, "beta_covers": b_lo <= tb <= b_hi,
+                    "joint_covers": bool(f.joint_covers(ta, tb)),
+                    "groups": f.n_blocks, "block_days": f.block_days})
+    return pd.DataFrame(rows)
+
+
+def network_interval_study(n_campaigns: int, n_sites: int = 3, network_seed: int = 0,
+                           years: float = 3.0, seed: int = 0, **kwargs) -> pd.DataFrame:
+    """:func:`interval_study` for every site design of :func:`site_designs`, with a ``site``
+    column (site k's campaigns use seeds ``seed + k n_campaigns``, ...)."""
+    parts = []
+    for k, (site, (design, n_days)) in enumerate(
+            site_designs(n_sites, network_seed, years).items()):
+        part = interval_study(design, n_days, n_campaigns, seed + k * n_campaigns, **kwargs)
+        parts.append(part.assign(site=site))
+    return pd.concat(parts, ignore_index=True)
+
+
+def coverage_table(study: pd.DataFrame) -> pd.DataFrame:
+    """Score an :func:`interval_study` (or :func:`network_interval_study`) table: one row per
+    (site,) method and interval with :data:`COVERAGE_COLUMNS` (coverage as a fraction; its
+    Monte Carlo standard error sqrt(p (1 - p) / N); ``*_se_median`` the median standard error
+    of the fits against ``*_sd`` the spread of the estimates; ``*_bias`` the mean estimate
+    minus the target)."""
+    keys = [k for k in ("site", "method", "interval") if k in study.columns]
+    out = {}
+    for key, g in study.groupby(keys, sort=False):
+        n = len(g)
+        row = {"n_campaigns": n}
+        for what in ("alpha", "beta", "joint"):
+            p = float(g[f"{what}_covers"].mean())
+            row[f"{what}_coverage"] = p
+            row[f"{what}_coverage_mc_se"] = math.sqrt(p * (1.0 - p) / n)
+        for name in ("alpha", "beta"):
+            row[f"{name}_se_median"] = float(g[f"{name}_se"].median())
+            row[f"{name}_sd"] = float(g[name].std())
+            row[f"{name}_bias"] = float((g[name] - g[f"target_{name}"]).mean())
+        row["groups_median"] = float(g["groups"].median())
+        row["block_days_median"] = float(g["block_days"].median())
+        out[key] = row
+    frame = pd.DataFrame.from_dict(out, orient="index")
+    frame.index = pd.MultiIndex.from_tuples(list(out), names=keys)
+    return frame[list(COVERAGE_COLUMNS)].astype({"n_campaigns": int})
+
+
+def pooled_coverage(table: pd.DataFrame) -> pd.DataFrame:
+    """The coverage of :func:`coverage_table` pooled over sites, per method and interval
+    (campaign-weighted), with Monte Carlo standard errors."""
+    rows = {}
+    for key, g in table.groupby(["method", "interval"], sort=False):
+        n = int(g["n_campaigns"].sum())
+        row = {"n_campaigns": n}
+        for what in ("alpha", "beta", "joint"):
+            p = float(np.sum(g[f"{what}_coverage"] * g["n_campaigns"]) / n)
+            row[f"{what}_coverage"] = p
+            row[f"{what}_coverage_mc_se"] = math.sqrt(p * (1.0 - p) / n)
+        rows[key] = row
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index = pd.MultiIndex.from_tuples(list(rows), names=["method", "interval"])
+    return frame

@@ -1,0 +1,137 @@
+"""The intervals of alpha, beta: blocks chosen from the data, joint region, coverage study."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from squeal import coverage, fitting, jackknife, models, network, significance, synthetic
+from squeal.errors import SquealError
+
+
+def _persistent_series(n, c, phi, seed):
+    """c of the variance an AR(1) of lag-one autocorrelation phi, 1 - c white noise."""
+    rng = np.random.default_rng(seed)
+    ar = synthetic.ar1_series(rng, n, phi, math.sqrt(c))
+    return ar + rng.normal(0.0, math.sqrt(1.0 - c), n)
+
+
+def test_residual_autocorrelation_of_an_ar1_series():
+    x = synthetic.ar1_series(np.random.default_rng(1), 20_000, 0.6, 1.0)
+    acf = jackknife.residual_autocorrelation(np.arange(x.size), x, 3)
+    assert acf == pytest.approx([0.6, 0.36, 0.216], abs=0.03)
+
+
+def test_residual_autocorrelation_skips_pairs_across_a_gap():
+    # days 0-2 and 10-12: no pair is 5 days apart, so lag 5 is undefined
+    offsets = np.array([0, 1, 2, 10, 11, 12])
+    acf = jackknife.residual_autocorrelation(offsets, np.array([1.0, 2, 3, 1, 2, 3]), 9)
+    assert math.isnan(acf[4]) and np.isfinite(acf[0]) and np.isfinite(acf[7])
+
+
+def test_persistence_recovers_a_persistent_part_plus_noise():
+    x = _persistent_series(50_000, 0.3, 0.85, 2)
+    c, phi = jackknife.persistence(
+        jackknife.residual_autocorrelation(np.arange(x.size), x, 60))
+    assert c == pytest.approx(0.3, abs=0.04) and phi == pytest.approx(0.85, abs=0.03)
+
+
+@pytest.mark.parametrize("b", [1, 7, 30, 91])
+def test_block_variance_share_is_the_bartlett_sum(b):
+    c, phi = 0.15, 0.9
+    lags = np.arange(1, 20_000)
+    rho = c * phi**lags
+    direct = (1 + 2 * np.sum((1 - lags[: b - 1] / b) * rho[: b - 1])) / (1 + 2 * rho.sum())
+    assert jackknife.block_variance_share(b, c, phi) == pytest.approx(direct, rel=1e-9)
+
+
+def test_block_variance_share_matches_simulated_block_sums():
+    # the variance of block means of b days, times b, against the long-run variance
+    c, phi, b = 0.4, 0.9, 30
+    x = _persistent_series(600_000, c, phi, 3)
+    block_var = b * x[: x.size // b * b].reshape(-1, b).mean(1).var()
+    long_run = 1 + 2 * c * phi / (1 - phi)
+    assert block_var / long_run == pytest.approx(jackknife.block_variance_share(b, c, phi),
+                                                 abs=0.03)
+
+
+def test_choose_block_days_white_noise_persistent_and_capped():
+    days = np.arange(1095)
+    white = jackknife.choose_block_days(days, np.random.default_rng(4).normal(size=1095))
+    assert white.block_days < 10
+    persistent = jackknife.choose_block_days(days, _persistent_series(1095, 0.3, 0.9, 5))
+    assert persistent.block_days == 1095 // jackknife.MIN_BLOCKS  # the cap binds
+    assert persistent.variance_share < jackknife.BLOCK_VARIANCE_SHARE
+    loose = jackknife.choose_block_days(days, _persistent_series(1095, 0.3, 0.9, 5), share=0.7)
+    assert white.block_days < loose.block_days < persistent.block_days
+    assert loose.variance_share >= 0.7
+
+
+@pytest.fixture(scope="module")
+def s01_days():
+    _, seed, design = network.network_sites(3, 0)[0]
+    days = synthetic.simulate_days(seed, 1095, design)
+    return days, float(models.speed_ratio_kappa(design.mean_speed_kmh, design.sd_speed_kmh))
+
+
+@pytest.mark.parametrize("method", fitting.METHODS)
+def test_block_interval_groups_and_quantiles(s01_days, method):
+    days, kappa = s01_days
+    fit = fitting.fit_squeal_model(days, kappa, method=method, interval="block")
+    month = fitting.fit_squeal_model(days, kappa, method=method, interval="month")
+    assert (fit.alpha, fit.beta) == (month.alpha, month.beta)  # same estimate, other interval
+    assert fit.interval == "block" and month.interval == "month"
+    assert fit.n_blocks == math.ceil(1095 / fit.block_days)
+    assert 31 < fit.block_days <= 1095 // jackknife.MIN_BLOCKS
+    assert f"{fit.n_blocks} blocks of {fit.block_days} days" in fit.se_method
+    assert month.n_blocks == 36 and month.block_days == 0
+    t = stats.t.ppf(0.975, fit.n_blocks - 1)
+    assert fit.beta_ci[1] - fit.beta == pytest.approx(t * fit.beta_se)
+    nu = fit.n_blocks - 1
+    assert fit.joint_quantile == pytest.approx(2 * nu / (nu - 1) * stats.f.ppf(0.95, 2, nu - 1))
+    assert significance.slope_test(fit)["df"] == nu
+
+
+def test_joint_region_contains_the_estimate_not_a_far_point(s01_days):
+    days, kappa = s01_days
+    fit = fitting.fit_squeal_model(days, kappa, method="mle", interval="block")
+    assert fit.joint_covers(fit.alpha, fit.beta) is True
+    # a point inside both marginal intervals but off the alpha-beta ridge (corr ~ -1)
+    off_ridge = (fit.alpha + 0.8 * (fit.alpha_ci[1] - fit.alpha),
+                 fit.beta + 0.8 * (fit.beta_ci[1] - fit.beta))
+    assert fit.alpha_ci[0] < off_ridge[0] < fit.alpha_ci[1]
+    assert fit.joint_covers(*off_ridge) is False
+    days_fit = fitting.fit_squeal_model(days, kappa, method="mle", interval="days")
+    assert days_fit.n_blocks == 0 and math.isnan(days_fit.interval_df)
+    assert days_fit.joint_quantile == pytest.approx(stats.chi2.ppf(0.95, 2))
+
+
+def test_unknown_interval_is_refused(s01_days):
+    days, kappa = s01_days
+    with pytest.raises(SquealError, match="unknown interval"):
+        fitting.fit_squeal_model(days, kappa, interval="bootstrap")
+
+
+def test_interval_study_and_coverage_table():
+    designs = coverage.site_designs(3, 0, 1.0)
+    assert list(designs) == ["S01", "S02", "S03"]
+    design, n_days = designs["S02"]
+    assert n_days == 365 and design.tz == "Australia/Brisbane"
+    study = coverage.interval_study(design, n_days, 4, seed=7, methods=("mle",))
+    assert len(study) == 4 * len(fitting.INTERVALS)
+    inside = (study["alpha_lo"] <= study["target_alpha"]) & (
+        study["target_alpha"] <= study["alpha_hi"])
+    assert (inside == study["alpha_covers"]).all()
+    table = coverage.coverage_table(study)
+    row = table.loc[("mle", "days")]
+    p = study.loc[study["interval"] == "days", "beta_covers"].mean()
+    assert row["beta_coverage"] == p
+    assert row["beta_coverage_mc_se"] == pytest.approx(math.sqrt(p * (1 - p) / 4))
+    assert row["beta_sd"] == pytest.approx(
+        study.loc[study["interval"] == "days", "beta"].std())
+    # wider intervals of the same estimates cover at least as often
+    assert (table.loc[("mle", "month"), "beta_se_median"]
+            > table.loc[("mle", "days"), "beta_se_median"])
+    pooled = coverage.pooled_coverage(table.assign(site="S02").set_index("site", append=True))
+    assert pooled.loc[("mle", "days"), "n_campaigns"] == 4
