@@ -135,3 +135,10 @@ def test_interval_study_and_coverage_table():
             > table.loc[("mle", "days"), "beta_se_median"])
     pooled = coverage.pooled_coverage(table.assign(site="S02").set_index("site", append=True))
     assert pooled.loc[("mle", "days"), "n_campaigns"] == 4
+
+
+def test_cli_interval_choices_are_the_fits():
+    from squeal.cli import options
+
+    assert options.INTERVALS == fitting.INTERVALS
+    assert options.DEFAULT_INTERVAL == fitting.DEFAULT_INTERVAL

@@ -63,6 +63,8 @@ from squeal.results import Field, field_values
 METHODS = ("bins", "mle")
 #: How the intervals of alpha and beta are made (``fit_squeal_model(interval=...)``).
 INTERVALS = ("block", "month", "days")
+#: The interval kind ``fit_squeal_model`` and ``squeal fit`` use unless told.
+DEFAULT_INTERVAL = "month"
 #: Column of the coefficient table for the target of a fit of synthetic data.
 TARGET_COLUMN = "target"
 #: Columns of the per-day table this module reads (the ``squeal.daytable`` contract).
@@ -405,6 +407,13 @@ FIT_FIELDS = (
     Field("beta_ci", "interval of beta", ".4f"),
     Field("corr_alpha_beta", "correlation of alpha and beta estimates", ".4f"),
     Field("se_method", "how the intervals were made"),
+    Field("interval", "interval kind (block, month or days)"),
+    Field("n_blocks", "groups of the jackknife (blocks or months)", "d"),
+    Field("block_days", "block length of the block jackknife", "d", "days"),
+    Field("interval_df", "degrees of freedom of the intervals' t", ".0f"),
+    Field("joint_quantile", "bound of the joint region of (alpha, beta)", ".3f"),
+    Field("persistence_c", "persistent share of the day residuals' variance", ".3f"),
+    Field("persistence_phi", "lag-one autocorrelation of that persistent part", ".3f"),
     Field("n_months", "calendar months of the jackknife", "d"),
     Field("confidence", "interval level", ".2f"),
     Field("kappa", "kappa = <V>/(sqrt2 sd), eq (15)", ".4f", "-"),
@@ -426,7 +435,7 @@ FIT_FIELDS = (
 FIT_SUMMARY_FIELDS = tuple({f.key: f for f in FIT_FIELDS}[k] for k in (
     "corr_alpha_beta", "dispersion", "dispersion_bin_means", "log_likelihood", "aic",
     "r2_pearson", "r2_determination", "kappa", "confidence", "n_days", "n_months",
-    "n_passes_fitted", "n_squeal"))
+    "n_blocks", "block_days", "joint_quantile", "n_passes_fitted", "n_squeal"))
 SquealFit.FIELDS = FIT_FIELDS
 SquealFit.PARTS = ("bins",)
 
@@ -621,7 +630,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
                      bin_width_percent: float = 10.0,
                      mu_intercept: float = paper_value("mu_intercept"),
                      mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-                     confidence: float = 0.95, interval: str = "month") -> SquealFit:
+                     confidence: float = 0.95, interval: str = DEFAULT_INTERVAL) -> SquealFit:
     """Fit alpha and beta of eq (16) to a per-day table (see the module docstring).
 
     Parameters

@@ -153,8 +153,9 @@ class NetworkFit(Reported):
             g = self.site_fits[s].truth
             rows[s] = {"generating alpha": g["alpha"], "generating beta": g["beta"],
                        "target alpha": t["alpha"], "target beta": t["beta"],
-                       "target inside the 95 % CI": "alpha {}, beta {}".format(
-                           *("yes" if t[f"{n}_covered"] else "NO" for n in ("alpha", "beta")))}
+                       "target inside the 95 % CI": "alpha {}, beta {}, joint {}".format(
+                           *(_yes_no(t[f"{n}_covered"]) for n in ("alpha", "beta", "joint"))),
+                       "interval": t["interval"]}
         frame = pd.DataFrame.from_dict(rows, orient="index")
         frame.index.name = "site"
         return Table(frame, "SYNTHETIC sites: generating values, and the targets the fits "
@@ -229,6 +230,10 @@ NetworkFit.FIELDS = (
     *delegated(NETWORK_TOTAL_FIELDS, "network"),
 )
 NetworkFit.PARTS = ("sites", "pooled")
+
+
+def _yes_no(covered) -> str:
+    return "-" if covered is None else ("yes" if covered else "NO")
 
 
 def _nan(v):

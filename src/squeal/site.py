@@ -81,8 +81,10 @@ class SiteFit(results.Reported):
     def target(self) -> dict | None:
         """What this fit estimates on a synthetic campaign whose truth records ``targets``
         (:func:`squeal.recovery.closed_form_targets`): ``alpha``, ``beta`` of the fit's method
-        and whether the fit's intervals cover them; None without targets, or when the fit's
-        bins or eq (14) are not the ones the targets were computed for."""
+        and whether the fit's intervals and its joint region of (alpha, beta) cover them
+        (``alpha_covered``, ``beta_covered``, ``joint_covered``; ``interval``: their kind);
+        None without targets, or when the fit's bins or eq (14) are not the ones the targets
+        were computed for."""
         targets = (self.truth or {}).get("targets")
         f = self.fit
         if not targets or f.method not in targets:
@@ -99,6 +101,8 @@ class SiteFit(results.Reported):
                "definition": targets.get("definition")}
         for name, ci in (("alpha", f.alpha_ci), ("beta", f.beta_ci)):
             out[f"{name}_covered"] = None if ci is None else bool(ci[0] <= entry[name] <= ci[1])
+        out["joint_covered"] = f.joint_covers(entry["alpha"], entry["beta"])
+        out["interval"] = f.interval
         return out
 
     def as_dict(self) -> dict:
@@ -224,7 +228,8 @@ def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.MET
                  bin_width_percent: float = 10.0,
                  mu_intercept: float = paper_value("mu_intercept"),
                  mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-                 holdout_from=None, max_speed_kmh: float = MAX_SPEED_KMH) -> SiteAnalysis:
+                 holdout_from=None, max_speed_kmh: float = MAX_SPEED_KMH,
+                 interval: str = fitting.DEFAULT_INTERVAL) -> SiteAnalysis:
     """Read a site's passes and weather once and fit eq (16) by each of ``methods``.
 
     Parameters
@@ -235,7 +240,7 @@ def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.MET
         The fits to make (:func:`squeal.fitting.fit_squeal_model`).
     tz, lenient, rejects_path, max_speed_kmh
         As :func:`squeal.daytable.load_days`.
-    bin_width_percent, mu_intercept, mu_slope_per_rh_percent
+    bin_width_percent, mu_intercept, mu_slope_per_rh_percent, interval
         As :func:`squeal.fitting.fit_squeal_model`.
     holdout_from : date-like, optional
         Fit the days before this date and score the days from it on
@@ -252,7 +257,8 @@ def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.MET
     return fit_day_table(table, str(passes_path), methods, bin_width_percent=bin_width_percent,
                          mu_intercept=mu_intercept,
                          mu_slope_per_rh_percent=mu_slope_per_rh_percent,
-                         holdout_from=holdout_from, truth=generating_values(passes_path))
+                         holdout_from=holdout_from, truth=generating_values(passes_path),
+                         interval=interval)
 
 
 def generating_values(passes_path) -> dict | None:
@@ -284,7 +290,8 @@ def fit_day_table(table: daytable.DayTable, where: str,
     """Fit a site's per-day table (already read) by each of ``methods``: kappa (eq 15) from
     the used passes, then :func:`squeal.fitting.fit_squeal_model` (or, with ``holdout_from``,
     :func:`squeal.diagnostics.fit_with_holdout`). ``where`` names the site in errors;
-    ``options`` are ``bin_width_percent``, ``mu_intercept``, ``mu_slope_per_rh_percent``."""
+    ``options`` are ``bin_width_percent``, ``mu_intercept``, ``mu_slope_per_rh_percent``,
+    ``interval``."""
     methods = _checked_methods(methods)
     kappa = used_passes_kappa(table, where)
     holdouts = holdout_days = None

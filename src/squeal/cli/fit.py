@@ -25,6 +25,7 @@ def add_fit(subparsers) -> None:
                    help="bins: least squares of the bin means (the paper's); mle: binomial "
                         "probit maximum likelihood on the daily counts (default: %(default)s)")
     options.add_mu_line_arguments(p)
+    options.add_interval_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FIG.png", help="write a Figure-7-style plot to this file "
                    "(with --holdout-from, beside it the calibration of the held-out days)")
@@ -45,7 +46,7 @@ def run_fit(args) -> int:
                                  bin_width_percent=args.bin_width, mu_intercept=args.mu0,
                                  mu_slope_per_rh_percent=args.mu1,
                                  holdout_from=args.holdout_from,
-                                 max_speed_kmh=args.max_speed_kmh)
+                                 max_speed_kmh=args.max_speed_kmh, interval=args.interval)
     result = analysis[args.method]
     if args.plot:
         holdout = None if result.holdout is None else (result.holdout, result.holdout_days)

@@ -118,6 +118,20 @@ def add_bin_width_argument(p) -> None:
                    help="width of the relative-humidity bins [%%RH] (default: %(default)s)")
 
 
+#: ``squeal.fitting.INTERVALS`` and ``DEFAULT_INTERVAL`` (written here so that building the
+#: parser does not import the statistics; a test checks they agree).
+INTERVALS, DEFAULT_INTERVAL = ("block", "month", "days"), "month"
+
+
+def add_interval_argument(p) -> None:
+    p.add_argument("--interval", choices=INTERVALS, default=DEFAULT_INTERVAL,
+                   help="how the intervals of alpha, beta are made: block (a delete-one-block "
+                        "jackknife, blocks as long as the day residuals' persistence needs), "
+                        "month (a delete-one-calendar-month jackknife) or days (independent "
+                        "days; too narrow for serially correlated days) (default: "
+                        "%(default)s)")
+
+
 def add_holdout_argument(p) -> None:
     p.add_argument("--holdout-from", type=iso_date, metavar="YYYY-MM-DD",
                    help="fit on the days before this date and score the days from it on "

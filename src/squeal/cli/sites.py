@@ -71,7 +71,8 @@ def run_fit_network(args) -> int:
     options.check_model_options(args)
     net = load_network(args, [("--rejects", args.rejects), ("--plot", args.plot)])
     fit_options = dict(method=args.method, bin_width_percent=args.bin_width,
-                   mu_intercept=args.mu0, mu_slope_per_rh_percent=args.mu1)
+                   mu_intercept=args.mu0, mu_slope_per_rh_percent=args.mu1,
+                   interval=args.interval)
     synthetic_input = output.is_simulated(args.passes)
     if args.by != "site":
         (site, table), = net.sites.items()
