@@ -4,10 +4,13 @@ Runs :func:`squeal.coverage.network_interval_study` -- N SYNTHETIC three-year ca
 site design of ``squeal simulate --sites 3`` (the issue-14 command's sites S01-S03), fitted by
 both methods (bins, mle) with every interval kind of :func:`squeal.fitting.fit_squeal_model`
 (``block``: delete-one-block jackknife, blocks chosen from the residuals; ``month``: delete-one-
-calendar-month jackknife; ``days``: independent days) -- and writes per site, method and
+calendar-month jackknife; ``days``: independent days; and, for the diagnosis, ``fixed<b>``:
+blocks of b days fixed in advance) -- and writes per site, method and
 interval the coverage of the target (:func:`squeal.recovery.closed_form_target`) for alpha,
-beta and the joint region, each with its Monte Carlo standard error, and the median standard
-error against the spread of the estimates (:func:`squeal.coverage.coverage_table`).
+beta, the joint region (``joint``, :mod:`squeal.intervals`) and Hotelling's ellipse
+(``ellipse``, for comparison), each with its Monte Carlo standard error, the median standard
+error against the spread of the estimates, and the median persistence of the day residuals
+(:func:`squeal.jackknife.persistence`) (:func:`squeal.coverage.coverage_table`).
 
     .venv/bin/python benchmarks/bench_coverage.py --campaigns 1000 \
         [--results benchmarks/results/coverage.csv] [--workers 2]
@@ -31,8 +34,9 @@ from squeal import coverage
 
 
 def _one_site(args):
-    k, site, design, n_days, n_campaigns, seed = args
-    study = coverage.interval_study(design, n_days, n_campaigns, seed + k * n_campaigns)
+    k, site, design, n_days, n_campaigns, seed, fixed = args
+    study = coverage.interval_study(design, n_days, n_campaigns, seed + k * n_campaigns,
+                                    fixed_block_days=fixed)
     return study.assign(site=site)
 
 
@@ -43,10 +47,13 @@ def main(argv=None) -> int:
     p.add_argument("--years", type=float, default=3.0)
     p.add_argument("--seed", type=int, default=0, help="first campaign seed")
     p.add_argument("--workers", type=int, default=1, help="processes (one site each)")
+    p.add_argument("--fixed-blocks", type=int, nargs="*", default=[30, 61, 91, 182],
+                   metavar="DAYS", help="also jackknives of these fixed block lengths "
+                   "(the diagnosis; interval fixed<DAYS>)")
     p.add_argument("--results", type=Path, help="write the coverage table as CSV")
     args = p.parse_args(argv)
     start = time.perf_counter()
-    jobs = [(k, site, design, n_days, args.campaigns, args.seed)
+    jobs = [(k, site, design, n_days, args.campaigns, args.seed, tuple(args.fixed_blocks))
             for k, (site, (design, n_days)) in enumerate(
                 coverage.site_designs(args.sites, 0, args.years).items())]
     if args.workers > 1:
@@ -65,7 +72,7 @@ def main(argv=None) -> int:
     print(f"\n{len(study)} fits in {seconds:.0f} s", file=sys.stderr)
     if args.results:
         args.results.parent.mkdir(parents=True, exist_ok=True)
-        table.round(5).to_csv(args.results, lineterminator="\n")
+        table.assign(years=args.years).round(5).to_csv(args.results, lineterminator="\n")
     return 0
 
 

@@ -89,22 +89,48 @@ def test_block_interval_groups_and_quantiles(s01_days, method):
     t = stats.t.ppf(0.975, fit.n_blocks - 1)
     assert fit.beta_ci[1] - fit.beta == pytest.approx(t * fit.beta_se)
     nu = fit.n_blocks - 1
-    assert fit.joint_quantile == pytest.approx(2 * nu / (nu - 1) * stats.f.ppf(0.95, 2, nu - 1))
+    region = fit.joint_region
+    assert region.quantile == pytest.approx(stats.t.ppf(0.5 + math.sqrt(0.95) / 2, nu))
+    assert region.ellipse_quantile == pytest.approx(
+        2 * nu / (nu - 1) * stats.f.ppf(0.95, 2, nu - 1))
     assert significance.slope_test(fit)["df"] == nu
 
 
 def test_joint_region_contains_the_estimate_not_a_far_point(s01_days):
     days, kappa = s01_days
     fit = fitting.fit_squeal_model(days, kappa, method="mle", interval="block")
+    region = fit.joint_region
+    assert fit.mu_bar == pytest.approx(np.mean(models.friction_from_humidity(
+        days["rh_percent"], fit.mu_intercept, fit.mu_slope_per_rh_percent)))
+    # lambda = alpha + beta mu_bar is nearly uncorrelated with beta, unlike alpha (~ -1)
+    c = fit.covariance
+    cov_lb = c[0, 1] + fit.mu_bar * c[1, 1]
+    assert abs(cov_lb / (region.level_se * fit.beta_se)) < 0.5 < abs(fit.corr_alpha_beta)
     assert fit.joint_covers(fit.alpha, fit.beta) is True
     # a point inside both marginal intervals but off the alpha-beta ridge (corr ~ -1)
     off_ridge = (fit.alpha + 0.8 * (fit.alpha_ci[1] - fit.alpha),
                  fit.beta + 0.8 * (fit.beta_ci[1] - fit.beta))
     assert fit.alpha_ci[0] < off_ridge[0] < fit.alpha_ci[1]
     assert fit.joint_covers(*off_ridge) is False
+    assert region.ellipse_covers(*off_ridge) is False
+    # along the ridge (lambda fixed) out to 0.9 q se(beta): inside; to 1.1 q se(beta): outside
+    for share, inside in ((0.9, True), (1.1, False)):
+        b = fit.beta + share * region.quantile * fit.beta_se
+        assert fit.joint_covers(region.level - b * fit.mu_bar, b) is inside
+    corners = region.corners()
+    assert len(corners) == 4
+    centre = np.mean(corners, axis=0)
+    assert centre == pytest.approx([fit.alpha, fit.beta])
+    for a, b in corners:  # each corner lies on the region's edge: just inside, not beyond
+        assert fit.joint_covers(centre[0] + 0.999 * (a - centre[0]),
+                                centre[1] + 0.999 * (b - centre[1])) is True
+        assert fit.joint_covers(centre[0] + 1.01 * (a - centre[0]),
+                                centre[1] + 1.01 * (b - centre[1])) is False
     days_fit = fitting.fit_squeal_model(days, kappa, method="mle", interval="days")
     assert days_fit.n_blocks == 0 and math.isnan(days_fit.interval_df)
-    assert days_fit.joint_quantile == pytest.approx(stats.chi2.ppf(0.95, 2))
+    assert days_fit.joint_region.quantile == pytest.approx(
+        stats.norm.ppf(0.5 + math.sqrt(0.95) / 2))
+    assert days_fit.joint_region.ellipse_quantile == pytest.approx(stats.chi2.ppf(0.95, 2))
 
 
 def test_unknown_interval_is_refused(s01_days):

@@ -16,20 +16,23 @@ spread of the estimates over campaigns. ``benchmarks/bench_coverage.py`` runs it
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
-from squeal import fitting, models, recovery, synthetic
+from squeal import fitting, jackknife, models, recovery, synthetic
 from squeal.errors import SquealError
 
 #: Columns of :func:`coverage_table`, after the (site, method, interval) index.
 COVERAGE_COLUMNS = (
     "n_campaigns", "alpha_coverage", "alpha_coverage_mc_se", "beta_coverage",
-    "beta_coverage_mc_se", "joint_coverage", "joint_coverage_mc_se", "alpha_se_median",
+    "beta_coverage_mc_se", "joint_coverage", "joint_coverage_mc_se", "ellipse_coverage",
+    "ellipse_coverage_mc_se", "alpha_se_median",
     "alpha_sd", "beta_se_median", "beta_sd", "alpha_bias", "beta_bias", "groups_median",
-    "block_days_median")
+    "block_days_median", "persistence_c_median", "persistence_phi_median")
 
 
 def site_designs(n_sites: int = 3, seed: int = 0, years: float = 3.0) -> dict:
@@ -43,7 +46,7 @@ def site_designs(n_sites: int = 3, seed: int = 0, years: float = 3.0) -> dict:
 
 def interval_study(design: synthetic.CampaignDesign, n_days: int, n_campaigns: int,
                    seed: int = 0, methods=fitting.METHODS, intervals=fitting.INTERVALS,
-                   **fit_kwargs) -> pd.DataFrame:
+                   fixed_block_days=(), **fit_kwargs) -> pd.DataFrame:
     """Fit ``n_campaigns`` synthetic campaigns of ``design`` (``n_days`` each) by every method
     and interval kind; one row per campaign, method and interval.
 
@@ -52,7 +55,9 @@ def interval_study(design: synthetic.CampaignDesign, n_days: int, n_campaigns: i
     ``beta_se``, the interval ends ``alpha_lo`` ... ``beta_hi``, ``target_alpha``,
     ``target_beta``, ``alpha_covers``, ``beta_covers``, ``joint_covers`` (of the target),
     ``groups`` (jackknife groups; 0 for independent days) and ``block_days``. Campaigns a
-    method cannot fit are left out.
+    method cannot fit are left out. ``fixed_block_days`` adds, for the diagnosis, a
+    delete-one-block jackknife of each of those block lengths [days] (interval
+    ``"fixed<b>"``, :func:`fixed_block_fit`).
     """
     kappa = float(models.speed_ratio_kappa(design.mean_speed_kmh, design.sd_speed_kmh))
     width = fit_kwargs.get("bin_width_percent", 10.0)
@@ -63,23 +68,51 @@ def interval_study(design: synthetic.CampaignDesign, n_days: int, n_campaigns: i
         days = synthetic.simulate_days(s, n_days, design=design)
         for method in methods:
             ta, tb = targets[method]
+            fits = []
             for interval in intervals:
                 try:
-                    f = fitting.fit_squeal_model(days, kappa, method=method, interval=interval,
-                                                 **fit_kwargs)
+                    fits.append(fitting.fit_squeal_model(days, kappa, method=method,
+                                                         interval=interval, **fit_kwargs))
                 except SquealError:
                     continue
+            if fits and fixed_block_days:
+                fits += [f for b in fixed_block_days
+                         if (f := fixed_block_fit(days, fits[0], b)) is not None]
+            for f in fits:
                 (a_lo, a_hi), (b_lo, b_hi) = (ci or (math.nan, math.nan)
                                               for ci in (f.alpha_ci, f.beta_ci))
                 rows.append({
-                    "seed": s, "method": method, "interval": interval,
+                    "seed": s, "method": method, "interval": f.interval,
                     "alpha": f.alpha, "beta": f.beta, "alpha_se": f.alpha_se,
                     "beta_se": f.beta_se, "alpha_lo": a_lo, "alpha_hi": a_hi,
                     "beta_lo": b_lo, "beta_hi": b_hi, "target_alpha": ta, "target_beta": tb,
                     "alpha_covers": a_lo <= ta <= a_hi, "beta_covers": b_lo <= tb <= b_hi,
                     "joint_covers": bool(f.joint_covers(ta, tb)),
-                    "groups": f.n_blocks, "block_days": f.block_days})
+                    "ellipse_covers": bool(f.joint_region.ellipse_covers(ta, tb)),
+                    "groups": f.n_blocks, "block_days": f.block_days,
+                    "persistence_c": f.persistence_c, "persistence_phi": f.persistence_phi})
     return pd.DataFrame(rows)
+
+
+def fixed_block_fit(days: pd.DataFrame, fit: fitting.SquealFit, block_days: int):
+    """``fit`` with the intervals of a delete-one-block jackknife of blocks of ``block_days``
+    days fixed in advance (not chosen from the data; interval ``"fixed<b>"``), or None if a
+    block's refit fails: the diagnosis of how long blocks must be."""
+    days = days.loc[days["n_passes"] > 0]
+    groups = jackknife.block_index(jackknife.day_offsets(days), block_days)
+    estimates = fitting.group_estimates(
+        days, fit.method, groups, len(fit.bins),
+        fit.bin_width_percent, fit.kappa, fit.mu_intercept, fit.mu_slope_per_rh_percent,
+        np.array([fit.alpha, fit.beta]))
+    if estimates is None:
+        return None
+    cov = jackknife.covariance(estimates)
+    q = float(stats.t.ppf(0.5 + fit.confidence / 2.0, len(estimates) - 1))
+    return dataclasses.replace(
+        fit, covariance=cov, n_blocks=len(estimates), block_days=int(block_days),
+        interval=f"fixed{int(block_days)}",
+        alpha_ci=fitting.normal_interval(fit.alpha, cov[0, 0], q),
+        beta_ci=fitting.normal_interval(fit.beta, cov[1, 1], q))
 
 
 def network_interval_study(n_campaigns: int, n_sites: int = 3, network_seed: int = 0,
@@ -105,7 +138,7 @@ def coverage_table(study: pd.DataFrame) -> pd.DataFrame:
     for key, g in study.groupby(keys, sort=False):
         n = len(g)
         row = {"n_campaigns": n}
-        for what in ("alpha", "beta", "joint"):
+        for what in ("alpha", "beta", "joint", "ellipse"):
             p = float(g[f"{what}_covers"].mean())
             row[f"{what}_coverage"] = p
             row[f"{what}_coverage_mc_se"] = math.sqrt(p * (1.0 - p) / n)
@@ -115,6 +148,8 @@ def coverage_table(study: pd.DataFrame) -> pd.DataFrame:
             row[f"{name}_bias"] = float((g[name] - g[f"target_{name}"]).mean())
         row["groups_median"] = float(g["groups"].median())
         row["block_days_median"] = float(g["block_days"].median())
+        row["persistence_c_median"] = float(g["persistence_c"].median())
+        row["persistence_phi_median"] = float(g["persistence_phi"].median())
         out[key] = row
     frame = pd.DataFrame.from_dict(out, orient="index")
     frame.index = pd.MultiIndex.from_tuples(list(out), names=keys)
@@ -128,7 +163,7 @@ def pooled_coverage(table: pd.DataFrame) -> pd.DataFrame:
     for key, g in table.groupby(["method", "interval"], sort=False):
         n = int(g["n_campaigns"].sum())
         row = {"n_campaigns": n}
-        for what in ("alpha", "beta", "joint"):
+        for what in ("alpha", "beta", "joint", "ellipse"):
             p = float(np.sum(g[f"{what}_coverage"] * g["n_campaigns"]) / n)
             row[f"{what}_coverage"] = p
             row[f"{what}_coverage_mc_se"] = math.sqrt(p * (1.0 - p) / n)

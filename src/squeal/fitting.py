@@ -53,7 +53,7 @@ import pandas as pd
 from scipy import optimize, stats
 from scipy.special import ndtri
 
-from squeal import diagnostics, jackknife, models, results
+from squeal import diagnostics, intervals, jackknife, models, results
 from squeal.errors import SquealError
 from squeal.jackknife import MIN_JACKKNIFE_MONTHS, calendar_month_index
 from squeal.models import SQRT2
@@ -265,6 +265,7 @@ class SquealFit(results.Reported):
     block_days: int = 0
     persistence_c: float = math.nan
     persistence_phi: float = math.nan
+    mu_bar: float = math.nan
 
     @property
     def interval_df(self) -> float:
@@ -273,34 +274,15 @@ class SquealFit(results.Reported):
         return float(self.n_blocks - 1) if self.n_blocks else math.nan
 
     @property
-    def joint_quantile(self) -> float:
-        """The bound q of the joint region {theta: (theta - est)' C^-1 (theta - est) <= q} of
-        (alpha, beta) at level ``confidence``, C = :attr:`covariance`: Hotelling's
-        2 nu / (nu - 1) F_{2, nu - 1} for a jackknife on nu = :attr:`interval_df` degrees of
-        freedom, chi^2_2 for the independent-days covariance."""
-        nu = self.interval_df
-        if not math.isfinite(nu):
-            return float(stats.chi2.ppf(self.confidence, 2))
-        if nu <= 1:
-            return math.nan
-        return float(2.0 * nu / (nu - 1.0) * stats.f.ppf(self.confidence, 2, nu - 1.0))
-
-    def joint_statistic(self, alpha: float, beta: float) -> float:
-        """(theta - est)' C^-1 (theta - est) of the point (``alpha``, ``beta``) [-]; NaN
-        where the covariance is undefined or singular."""
-        d = np.array([alpha - self.alpha, beta - self.beta])
-        c = np.asarray(self.covariance, dtype=float)
-        det = c[0, 0] * c[1, 1] - c[0, 1] ** 2
-        if not (np.all(np.isfinite(c)) and det > 0):
-            return math.nan
-        return float((d[0] ** 2 * c[1, 1] + d[1] ** 2 * c[0, 0] - 2 * d[0] * d[1] * c[0, 1])
-                     / det)
+    def joint_region(self) -> intervals.JointRegion:
+        """The joint region of (alpha, beta) at level ``confidence``
+        (:class:`squeal.intervals.JointRegion`)."""
+        return intervals.JointRegion(self.alpha, self.beta, self.covariance, self.interval_df,
+                                     self.confidence, self.mu_bar)
 
     def joint_covers(self, alpha: float, beta: float) -> bool | None:
-        """Whether the joint region of (alpha, beta) (:attr:`joint_quantile`) contains the
-        point; None where it is undefined."""
-        t2, q = self.joint_statistic(alpha, beta), self.joint_quantile
-        return None if not (math.isfinite(t2) and math.isfinite(q)) else bool(t2 <= q)
+        """Whether the joint region contains (``alpha``, ``beta``); None where undefined."""
+        return self.joint_region.covers(alpha, beta)
 
     def probability(self, rh_percent):
         """The fitted P(squeal per axle pass) at relative humidity ``rh_percent`` [%]."""
@@ -388,6 +370,14 @@ class SquealFit(results.Reported):
                  + ("" if self.n_blocks else
                     " (too few calendar months for a month jackknife; days are serially "
                     "correlated, so these intervals are likely too narrow)")]
+        region = self.joint_region
+        if region.corners() is not None:
+            notes.append(
+                f"joint {self.confidence * 100:g} % region of (alpha, beta): |lambda - "
+                f"{region.level:.4f}| <= {region.quantile:.3f} x {region.level_se:.4f} and "
+                f"|beta - ({self.beta:.4f})| <= {region.quantile:.3f} x {self.beta_se:.4f}, "
+                f"lambda = alpha + beta x {self.mu_bar:.4f} (the days' mean friction); "
+                "corners " + ", ".join(f"({a:.3f}, {b:.3f})" for a, b in region.corners()))
         title = (f"Fit of eq (16) to daily squeal counts, method {self.method} "
                  f"({_METHOD_NAMES[self.method]})")
         return results.Summary(title, tables, notes)
@@ -411,7 +401,14 @@ FIT_FIELDS = (
     Field("n_blocks", "groups of the jackknife (blocks or months)", "d"),
     Field("block_days", "block length of the block jackknife", "d", "days"),
     Field("interval_df", "degrees of freedom of the intervals' t", ".0f"),
-    Field("joint_quantile", "bound of the joint region of (alpha, beta)", ".3f"),
+    Field("joint_region", "joint region of (alpha, beta): corners (alpha, beta)", ".4f",
+          get=lambda f: f.joint_region.corners()),
+    Field("level", "lambda = alpha + beta mu_bar, the level the joint region uses", ".4f",
+          get=lambda f: f.joint_region.level),
+    Field("level_se", "standard error of lambda", ".4f", get=lambda f: f.joint_region.level_se),
+    Field("mu_bar", "mu_bar, the fitted days' mean friction (eq 14)", ".4f"),
+    Field("joint_quantile", "q of the joint region (t at sqrt of the level)", ".3f",
+          get=lambda f: f.joint_region.quantile),
     Field("persistence_c", "persistent share of the day residuals' variance", ".3f"),
     Field("persistence_phi", "lag-one autocorrelation of that persistent part", ".3f"),
     Field("n_months", "calendar months of the jackknife", "d"),
@@ -695,7 +692,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
                     days["rh_percent"].to_numpy(float), params[0], params[1], kappa,
                     mu_intercept, mu_slope)))
             groups = jackknife.block_index(offsets, block.block_days)
-    estimates = None if groups is None else _group_estimates(
+    estimates = None if groups is None else group_estimates(
         days, method, groups, len(bins), bin_width_percent, kappa, mu_intercept, mu_slope,
         params)
     if estimates is not None:
@@ -728,7 +725,9 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
         mu_intercept=float(mu_intercept),
         mu_slope_per_rh_percent=mu_slope, bin_width_percent=float(bin_width_percent),
         confidence=float(confidence), bins=bins, r2_pearson=r2_pearson,
-        interval=interval_kind, n_blocks=n_blocks,
+        interval=interval_kind, n_blocks=n_blocks, mu_bar=float(np.mean(
+            models.friction_from_humidity(days["rh_percent"].to_numpy(float), mu_intercept,
+                                          mu_slope))),
         block_days=0 if block is None else block.block_days,
         persistence_c=math.nan if block is None else block.c,
         persistence_phi=math.nan if block is None else block.phi,
@@ -740,7 +739,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
     )
 
 
-def _group_estimates(days, method, groups, n_bins, bin_width_percent, kappa, mu_intercept,
+def group_estimates(days, method, groups, n_bins, bin_width_percent, kappa, mu_intercept,
                      mu_slope, params):
     """Leave-one-group-out (alpha, beta) of the fit (:mod:`squeal.jackknife`), None if one
     cannot be fitted."""
