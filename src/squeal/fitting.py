@@ -367,9 +367,13 @@ class SquealFit(results.Reported):
                  f"{self.mu_intercept:g} + ({self.mu_slope_per_rh_percent:g}) H [H in %RH]")
         notes = [f"model: {model}",
                  f"intervals ({self.confidence * 100:g} %): {self.se_method}"
-                 + ("" if self.n_blocks else
-                    " (too few calendar months for a month jackknife; days are serially "
-                    "correlated, so these intervals are likely too narrow)")]
+                 + (f", Student t on {self.interval_df:.0f} degrees of freedom"
+                    if self.n_blocks else
+                    " (too few calendar months for a jackknife; days are serially "
+                    "correlated, so these intervals are likely too narrow)")
+                 + (f"; day residuals' persistence: a share {self.persistence_c:.3f} of "
+                    f"their variance with lag-one autocorrelation {self.persistence_phi:.3f}"
+                    if self.interval == "block" else "")]
         region = self.joint_region
         if region.corners() is not None:
             notes.append(
@@ -377,7 +381,7 @@ class SquealFit(results.Reported):
                 f"{region.level:.4f}| <= {region.quantile:.3f} x {region.level_se:.4f} and "
                 f"|beta - ({self.beta:.4f})| <= {region.quantile:.3f} x {self.beta_se:.4f}, "
                 f"lambda = alpha + beta x {self.mu_bar:.4f} (the days' mean friction); "
-                "corners " + ", ".join(f"({a:.3f}, {b:.3f})" for a, b in region.corners()))
+                "corners " + ", ".join(f"({a:.4f}, {b:.4f})" for a, b in region.corners()))
         title = (f"Fit of eq (16) to daily squeal counts, method {self.method} "
                  f"({_METHOD_NAMES[self.method]})")
         return results.Summary(title, tables, notes)
