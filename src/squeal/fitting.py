@@ -682,20 +682,11 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
     alpha, beta = float(params[0]), float(params[1])
 
     # Intervals (module docstring): a delete-one-block jackknife, blocks chosen from the
-    # residuals' persistence ("block", the default), or of calendar months ("month"), when
-    # the data span enough calendar months; else the independent-days covariance.
-    month = calendar_month_index(days)
-    n_months = 0 if month is None else int(month.max()) + 1
-    groups, block = None, None
-    if interval != "days" and n_months >= MIN_JACKKNIFE_MONTHS:
-        groups = month
-        if interval == "block":
-            offsets = jackknife.day_offsets(days)
-            block = jackknife.choose_block_days(offsets, jackknife.pearson_residuals(
-                days["n_passes"], days["n_squeal"], squeal_probability_fitted(
-                    days["rh_percent"].to_numpy(float), params[0], params[1], kappa,
-                    mu_intercept, mu_slope)))
-            groups = jackknife.block_index(offsets, block.block_days)
+    # residuals' persistence ("block"), or of calendar months ("month"), when the data span
+    # enough calendar months; else the independent-days covariance.
+    groups, n_months, block = jackknife.jackknife_groups(
+        days, interval, squeal_probability_fitted(days["rh_percent"].to_numpy(float), params[0],
+                                                  params[1], kappa, mu_intercept, mu_slope))
     estimates = None if groups is None else group_estimates(
         days, method, groups, len(bins), bin_width_percent, kappa, mu_intercept, mu_slope,
         params)
@@ -703,10 +694,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
         covariance = jackknife.covariance(estimates)
         n_blocks = len(estimates)
         quantile = float(stats.t.ppf(0.5 + confidence / 2.0, n_blocks - 1))
-        se_method = (f"delete-one-month jackknife over {n_months} calendar months"
-                     if block is None else
-                     f"delete-one-block jackknife over {n_blocks} blocks of "
-                     f"{block.block_days} days (chosen from the residuals' persistence)")
+        se_method = jackknife.describe(n_blocks, n_months, block)
         interval_kind = "month" if block is None else "block"
     else:
         covariance = cov_days

@@ -171,6 +171,32 @@ def pearson_residuals(n_passes, n_squeal, probability) -> np.ndarray:
     return (np.asarray(n_squeal, dtype=float) - n * p) / np.sqrt(n * p * (1.0 - p))
 
 
+def jackknife_groups(days: pd.DataFrame, interval: str, probability):
+    """(groups, calendar months, BlockChoice or None) of a fit's jackknife: the group of each
+    day (0, 1, ...; None for independent days -- ``interval`` "days", or fewer than
+    :data:`MIN_JACKKNIFE_MONTHS` calendar months of dated days), the calendar months spanned,
+    and for ``interval`` "block" the block chosen from the Pearson residuals of the days'
+    counts at the fitted ``probability`` (:func:`choose_block_days`)."""
+    month = calendar_month_index(days)
+    n_months = 0 if month is None else int(month.max()) + 1
+    if interval == "days" or n_months < MIN_JACKKNIFE_MONTHS:
+        return None, n_months, None
+    if interval == "month":
+        return month, n_months, None
+    offsets = day_offsets(days)
+    block = choose_block_days(offsets, pearson_residuals(days["n_passes"], days["n_squeal"],
+                                                         probability))
+    return block_index(offsets, block.block_days), n_months, block
+
+
+def describe(n_groups: int, n_months: int, block: BlockChoice | None) -> str:
+    """How a jackknife's intervals were made, in words (``SquealFit.se_method``)."""
+    if block is None:
+        return f"delete-one-month jackknife over {n_months} calendar months"
+    return (f"delete-one-block jackknife over {n_groups} blocks of {block.block_days} days "
+            "(chosen from the residuals' persistence)")
+
+
 def bins_fit_estimates(rh_d, p_d, bin_d, group_d, n_bins, kappa, mu_intercept, mu_slope,
                        theta, refit, iterations: int = 30):
     """The bins fit (least squares of the bin means, :mod:`squeal.fitting`) with each calendar
