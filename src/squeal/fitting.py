@@ -55,7 +55,7 @@ from scipy.special import ndtri
 
 from squeal import diagnostics, intervals, jackknife, models, results
 from squeal.errors import SquealError
-from squeal.jackknife import MIN_JACKKNIFE_MONTHS, calendar_month_index
+from squeal.jackknife import MIN_JACKKNIFE_MONTHS, calendar_month_index  # noqa: F401 (re-exported)
 from squeal.models import SQRT2
 from squeal.paper import paper_value
 from squeal.results import Field, field_values
