@@ -43,8 +43,9 @@ connection per kernel (request with the three file descriptors; answers ``pid`` 
 kernel ends, its exit code).
 
 The zygote runs no thread but its main one when it forks, except jemalloc's, which is fork-safe
-(checked before it serves: :func:`_unsafe_threads`; chapters' BLAS has one thread,
-``parallel_read.ONE_THREAD``, set before the zygote starts), ends with the build
+(checked before it serves: :func:`_unsafe_threads`; it is started only when the kernels' BLAS
+has one thread, ``parallel_read.ONE_THREAD``, as when chapters run in parallel: with
+``book_read_jobs: 1`` kernels start the usual way), ends with the build
 (``build-finished``) or when the main process is gone, and ends its kernels with it. Off with
 ``book_fork_kernels: false`` (the test that compares a build with and without it).
 """
@@ -366,14 +367,21 @@ def _factory():
 
 
 def start_zygote(app, config) -> None:
+    from parallel_read import ONE_THREAD
+
     if not config.book_fork_kernels or _ZYGOTE:
         return
+    reason = None
     if not _registered():
+        reason = f"provisioner {PROVISIONER!r} not installed (run `make setup`)"
+    elif any(os.environ.get(name) != value for name, value in ONE_THREAD.items()):
+        # chapters read one after another (book_read_jobs: 1) keep BLAS's own threads, and a
+        # process running threads cannot be forked safely
+        reason = "the kernels' BLAS may start threads"
+    if reason:
         from sphinx.util import logging
 
-        logging.getLogger(__name__).info(
-            f"fork_kernels: provisioner {PROVISIONER!r} not installed (run `make setup`); "
-            "kernels start the usual way")
+        logging.getLogger(__name__).info(f"fork_kernels: {reason}; kernels start the usual way")
         return
     folder = tempfile.mkdtemp(prefix="squeal-kernels-")
     address = os.path.join(folder, "zygote.sock")

@@ -203,3 +203,12 @@ def test_a_forked_kernel_is_in_the_state_of_one_started_the_usual_way(zygote, mo
         elif forked[key] != value:
             differ[key] = (forked[key], value)
     assert not differ, differ
+
+
+def test_no_zygote_when_the_kernels_blas_may_start_threads(monkeypatch):
+    # chapters read one after another keep BLAS's own threads: kernels start the usual way
+    monkeypatch.setattr(sys, "path", [str(ROOT / "_ext"), *sys.path])
+    for name in parallel_read.ONE_THREAD:
+        monkeypatch.delenv(name, raising=False)
+    fork_kernels.start_zygote(None, _Config())
+    assert not fork_kernels._ZYGOTE and fork_kernels.ADDRESS_ENV not in os.environ
