@@ -51,6 +51,7 @@ bibtex_bibfiles:
 sphinx:
   # Book plumbing in _ext/: the paper's equation numbers, offline MathJax + notebook downloads,
   # chapters executed in parallel, kernels forked from a process with the libraries imported,
+  # {numref} targets unpickled once per page,
   # author-year labels in the bibliography.
   local_extensions:
     paper_equations: _ext/
@@ -58,6 +59,7 @@ sphinx:
     author_year_labels: _ext/
     parallel_read: _ext/
     fork_kernels: _ext/
+    numref_targets: _ext/
   config:
     # Chapters are executed in parallel processes, longest first (_ext/parallel_read.py);
     # 0 = one process per CPU. Every chapter is still executed on every build.
