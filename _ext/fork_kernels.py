@@ -72,14 +72,17 @@ PROVISIONER = "squeal-forked-kernel"
 ADDRESS_ENV = "SQUEAL_KERNEL_ZYGOTE"
 #: What the zygote imports: what every chapter's kernel imports anyway -- ipykernel and IPython,
 #: and the libraries of the chapters and of ``squeal`` (numpy, pyarrow, scipy, matplotlib,
-#: myst_nb's glue). Nothing of ``squeal`` itself or of a chapter. Not pandas: it fixes display
+#: myst_nb's glue; jinja2 for pandas' styled tables). Nothing of ``squeal`` itself or of a
+#: chapter. Not ipykernel's debugger (debugpy): it imports pydevd, whose start-up checks and
+#: exit handlers are its own business. Not pandas: it fixes display
 #: options at import from whether it runs in a kernel (``display.max_columns`` 20 in a kernel,
 #: 0 outside one) and from stdout's encoding, so a kernel imports it itself (0.2 s).
 #: ``tests/test_fork_kernels.py`` checks that a forked kernel's state -- these libraries'
 #: settings, environment, paths, signals -- is that of a kernel started the usual way.
 PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "numpy", "pyarrow", "pyarrow.parquet",
            "pyarrow.compute", "pyarrow.csv", "scipy.special", "scipy.stats", "scipy.optimize",
-           "scipy.integrate", "matplotlib", "matplotlib.pyplot", "myst_nb.ext.glue")
+           "scipy.integrate", "scipy.signal", "matplotlib", "matplotlib.pyplot",
+           "myst_nb.ext.glue", "jinja2")
 #: The environment variables only the build needs; a kernel's environment is as without them.
 BUILD_ONLY_ENV = (ADDRESS_ENV,)
 _HEADER = struct.Struct("!I")

@@ -137,7 +137,7 @@ def test_without_the_zygote_kernels_start_the_usual_way(monkeypatch):
 #: settings of the preloaded libraries, the process's environment, paths, signals, ...).
 STATE = r"""
 import gc, json, locale, os, signal, sys, threading, warnings
-import matplotlib, numpy, pandas, pyarrow, scipy.stats
+import jinja2, matplotlib, numpy, pandas, pyarrow, scipy.signal, scipy.stats
 import matplotlib.pyplot as plt
 from myst_nb import glue
 
@@ -159,6 +159,7 @@ print(json.dumps({
     "signals": {s.name: name(signal.getsignal(s)) for s in (signal.SIGINT, signal.SIGTERM,
                 signal.SIGCHLD, signal.SIGPIPE, signal.SIGHUP, signal.SIGUSR1)},
     "gc": [gc.isenabled(), gc.get_threshold()],
+    "trace": [repr(sys.gettrace()), repr(sys.getprofile()), repr(threading.gettrace())],
     "threads": sorted(t.name for t in threading.enumerate()),
     "locale": locale.setlocale(locale.LC_ALL), "umask": os.umask(0o22),
     "stdio": [type(s).__name__ for s in (sys.stdin, sys.stdout, sys.stderr)],
