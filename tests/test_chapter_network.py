@@ -104,3 +104,21 @@ def test_command_line_follows_the_parameters(glued):
     assert simulate.split() == ["squeal", "simulate", "--sites", str(SMALL["n_sites"]),
                                 "--seed", "0", "--years", str(SMALL["fit_years"]), "--out", "N"]
     assert fit.split()[-4:] == ["site", "--method", "mle", "--json"]
+
+
+def test_coverage_numbers_are_the_committed_study(glued):
+    from squeal import coverage, jackknife
+
+    results = coverage.load_results()
+    table = coverage.results_table(results, 3.0)
+    for m in ("bins", "mle"):
+        for kind in ("block", "month"):
+            assert glued[f"cov_beta_{m}_{kind}"] == table.loc[(m, kind), "β [%]"]
+            assert glued[f"cov_joint_{m}_{kind}"] == table.loc[(m, kind), "joint region [%]"]
+        # what the prose says: months fall short, the default blocks do not
+        assert glued[f"cov_beta_{m}_month"] < glued[f"cov_beta_{m}_block"]
+        assert glued[f"cov_ellipse_{m}_block"] < glued[f"cov_joint_{m}_block"]
+    assert glued["cov_campaigns"] == results.loc[(3.0, "S01", "bins", "block"), "n_campaigns"]
+    assert math.isclose(glued["cov_share_month"], jackknife.block_variance_share(
+        30, glued["cov_c"], glued["cov_phi"]), rel_tol=1e-12)
+    assert glued["cov_share_month"] < 0.9 < glued["cov_share_block"]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from chapter_runner import run_chapter
 
-from squeal import fitting, models, significance, simple_complex, site, synthetic
+from squeal import fitting, jackknife, models, significance, simple_complex, site, synthetic
 from squeal.paper import PAPER_PARAMETERS
 
 
@@ -60,7 +60,8 @@ def test_the_95_percent_conclusion_is_assessed(glued):
     assert glued["corr_n_bins"] >= 5
     assert glued["corr_p"] < 0.05 and glued["slope_p_bins"] < 0.05 and glued["slope_p_mle"] < 0.05
     assert glued["slope_stat_bins"] < 0 and glued["slope_stat_mle"] < 0
-    assert glued["slope_df"] >= 11  # a month jackknife over at least a year
+    # the default block jackknife: at least MIN_BLOCKS blocks, t on blocks - 1 df
+    assert glued["slope_df"] >= jackknife.MIN_BLOCKS - 1
     # the correlation test cannot tell the model from a straight line in humidity
     assert glued["corr_rh_r2"] > 0.9 and glued["corr_rh_p"] < 0.05
     assert math.isclose(glued["corr_r2"], glued["r2_bins"], rel_tol=1e-9)

@@ -59,10 +59,15 @@ def test_fit_recovers_the_generating_parameters_within_its_intervals(campaigns, 
     assert out["method"] == method
     assert out["alpha_ci"][0] < truth["alpha"] < out["alpha_ci"][1]
     assert out["beta_ci"][0] < truth["beta"] < out["beta_ci"][1]
-    # intervals that are informative, not just wide
-    assert out["alpha_ci"][1] - out["alpha_ci"][0] < 0.6
+    # intervals that are informative, not just wide: over 500 one-year campaigns (fewer
+    # passes a day than here) the block jackknife's median se of alpha is 0.08-0.12
+    # (benchmarks/results/coverage.csv), a median width of about 2 x t_8 x 0.1 = 0.46
+    assert out["alpha_ci"][1] - out["alpha_ci"][0] < 0.75
     assert out["beta_ci"][1] - out["beta_ci"][0] < 1.5
-    assert "jackknife over 12 calendar months" in out["se_method"]
+    assert out["interval"] == "block" and 0 < out["block_days"] <= 365 // 8
+    assert f"jackknife over {out['n_blocks']} blocks of {out['block_days']} days" in (
+        out["se_method"])
+    assert out["n_blocks"] == math.ceil(365 / out["block_days"])
 
 
 def test_json_has_the_issue_keys_and_its_accounting_adds_up(campaigns):
@@ -134,7 +139,8 @@ def test_human_output_and_plot(campaigns, tmp_path):
     assert any(line.startswith("correlation of alpha and beta")
                and line.split()[-1] == f"{out['corr_alpha_beta']:.4f}" for line in lines)
     assert any(line.startswith("dispersion of daily counts") for line in lines)
-    assert any("jackknife over 12 calendar months" in line for line in lines)
+    assert any("delete-one-block jackknife over" in line for line in lines)
+    assert any("joint 95 % region of (alpha, beta)" in line for line in lines)
     assert sum(re.match(r"^\d+-\d+ ", line) is not None for line in lines) == 10  # bins
     assert any(line.startswith("mean speed of used passes [km/h]") for line in lines)
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -146,8 +152,9 @@ def test_json_has_standard_errors_correlation_dispersion_and_the_truth(campaigns
     folder = campaigns[0]
     out = fit_json(*site(folder), "--method", "mle")
     truth = json.loads((folder / "truth.json").read_text())
-    assert {"alpha_se", "beta_se", "corr_alpha_beta", "dispersion", "n_months"} <= set(out)
-    t = stats.t.ppf(0.975, out["n_months"] - 1)
+    assert {"alpha_se", "beta_se", "corr_alpha_beta", "dispersion", "n_blocks"} <= set(out)
+    assert out["interval_df"] == out["n_blocks"] - 1
+    t = stats.t.ppf(0.975, out["interval_df"])
     assert out["beta_ci"] == pytest.approx([out["beta"] - t * out["beta_se"],
                                             out["beta"] + t * out["beta_se"]])
     assert -1.0 <= out["corr_alpha_beta"] < -0.9
@@ -156,6 +163,18 @@ def test_json_has_standard_errors_correlation_dispersion_and_the_truth(campaigns
                                                       "sd_speed_kmh")},
                             "targets": truth["targets"]}
     assert out["target"]["alpha"] == truth["targets"]["mle"]["alpha"]
+    # the joint region: four corners around the estimate; it covers the target iff the
+    # target's lambda and beta are each within q standard errors
+    corners = out["joint_region"]
+    assert len(corners) == 4
+    assert [sum(c[i] for c in corners) / 4 for i in (0, 1)] == pytest.approx(
+        [out["alpha"], out["beta"]])
+    ta, tb = out["target"]["alpha"], out["target"]["beta"]
+    inside = (abs(ta + tb * out["mu_bar"] - out["level"]) <= out["joint_quantile"]
+              * out["level_se"] and abs(tb - out["beta"]) <= out["joint_quantile"]
+              * out["beta_se"])
+    assert out["target"]["joint_covered"] is inside
+    assert out["target"]["interval"] == "block"
 
 
 def test_field_data_have_no_truth(campaigns, tmp_path):

@@ -237,7 +237,7 @@ def dated(days: pd.DataFrame, start: str = "2017-01-01") -> pd.DataFrame:
 def test_intervals_come_from_a_month_jackknife_when_days_carry_dates():
     days = dated(simulated_days(11, n_days=365, sd_mu=0.01))
     for method in fitting.METHODS:
-        fit = fitting.fit_squeal_model(days, KAPPA, method=method)
+        fit = fitting.fit_squeal_model(days, KAPPA, method=method, interval="month")
         assert fit.n_months == 12 and "jackknife over 12 calendar months" in fit.se_method
         undated = fitting.fit_squeal_model(days.drop(columns="date"), KAPPA, method=method)
         assert undated.se_method == "independent days" and undated.n_months == 0
@@ -315,8 +315,10 @@ def test_standard_errors_and_correlation_come_from_the_interval_covariance():
         assert fit.corr_alpha_beta == pytest.approx(corr)
         # the data fix an intercept and a slope in H: alpha and beta are nearly collinear
         assert fit.corr_alpha_beta < -0.95
-        # the jackknife interval is estimate +- t_{0.975, months-1} se
-        half = stats.t.ppf(0.975, fit.n_months - 1) * fit.beta_se
+        # the jackknife interval is estimate +- t_{0.975, groups-1} se (here independent
+        # days, so the residuals' persistence asks for blocks of one day)
+        assert fit.interval == "block" and fit.n_blocks == 365 and fit.block_days == 1
+        half = stats.t.ppf(0.975, fit.n_blocks - 1) * fit.beta_se
         assert fit.beta_ci == pytest.approx((fit.beta - half, fit.beta + half))
 
 
@@ -343,7 +345,8 @@ def test_summary_object_text_html_frame_and_truth():
     text = str(s)
     assert "std err" in text and "generating value" in text
     assert f"{fit.beta_se:.4f}" in text and f"{fit.corr_alpha_beta:.4f}" in text
-    assert "delete-one-month jackknife over 12 calendar months" in text
+    assert f"delete-one-block jackknife over {fit.n_blocks} blocks of {fit.block_days}" in text
+    assert "joint 95 % region of (alpha, beta)" in text
     frame = s.to_frame()
     assert frame.loc["beta", "estimate"] == fit.beta
     assert frame.loc["alpha", "std err"] == pytest.approx(fit.alpha_se)

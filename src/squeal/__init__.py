@@ -30,7 +30,11 @@ Modules are named after the ideas of the paper:
 - :mod:`squeal.fitting` -- binning daily squeal fractions by humidity, fitting alpha and beta of
   eq (16) by least squares of the bins or by maximum likelihood, their intervals, and R^2
   (Figure 7), as pure functions of a per-day table;
-- :mod:`squeal.jackknife` -- the delete-one-month jackknife of those fits' intervals;
+- :mod:`squeal.humiditybins` -- each day's squeal fraction and its humidity bins (Figure 7);
+- :mod:`squeal.jackknife` -- the delete-one-block (or -month) jackknife of those fits'
+  intervals, its blocks chosen from the day residuals' persistence;
+- :mod:`squeal.intervals` -- the joint region of (alpha, beta);
+- :mod:`squeal.coverage` -- the coverage study of the intervals on synthetic campaigns;
 - :mod:`squeal.significance` -- the tests behind the paper's "correlated ... with 95 %
   confidence": correlation of bins and model, the test of beta = 0;
 - :mod:`squeal.diagnostics` -- what the daily counts say about a fitted model: log-likelihood,

@@ -171,3 +171,29 @@ def pooled_coverage(table: pd.DataFrame) -> pd.DataFrame:
     frame = pd.DataFrame.from_dict(rows, orient="index")
     frame.index = pd.MultiIndex.from_tuples(list(rows), names=["method", "interval"])
     return frame
+
+
+#: The committed results of ``benchmarks/bench_coverage.py`` (3-year and 1-year campaigns).
+RESULTS_CSV = ("benchmarks", "results", "coverage.csv")
+
+
+def load_results(path=None) -> pd.DataFrame:
+    """The committed coverage table (:data:`RESULTS_CSV` under the repository, or ``path``),
+    indexed by (years, site, method, interval)."""
+    from squeal import paths
+
+    table = pd.read_csv(path or paths.ROOT.joinpath(*RESULTS_CSV))
+    return table.set_index(["years", "site", "method", "interval"]).sort_index()
+
+
+def results_table(table: pd.DataFrame, years: float) -> pd.DataFrame:
+    """Coverage of alpha, beta and the joint region in percent, with their Monte Carlo
+    standard errors, pooled over sites (:func:`pooled_coverage`), for the campaigns of
+    ``years`` of a :func:`load_results` table; one row per (method, interval)."""
+    pooled = pooled_coverage(table.xs(years, level="years"))
+    out = {}
+    for what, label in (("alpha", "α"), ("beta", "β"), ("joint", "joint region"),
+                        ("ellipse", "ellipse")):
+        out[f"{label} [%]"] = 100 * pooled[f"{what}_coverage"]
+        out[f"{label} ± [%]"] = 100 * pooled[f"{what}_coverage_mc_se"]
+    return pd.DataFrame(out)

@@ -27,11 +27,17 @@ The paper's field result (its Figure 7 and eq 16) comes from three steps, define
    Days are not independent in the field: wet spells, dry spells and rail-head contamination
    last for days to weeks, so neighbouring days share their departures from the model. When
    the per-day table has dates spanning at least :data:`MIN_JACKKNIFE_MONTHS` calendar months,
-   the intervals of both methods therefore come from a delete-one-month jackknife (refit with
-   each calendar month left out; covariance (G-1)/G sum (theta_g - mean)(theta_g - mean)'),
-   which allows for any overdispersion and for correlation within a month, with Student's t
-   on G - 1 degrees of freedom (:mod:`squeal.jackknife`). The independent-days covariance is
-   kept for comparison.
+   the intervals of both methods therefore come from a delete-one-group jackknife (refit with
+   each group of days left out; covariance (G-1)/G sum (theta_g - mean)(theta_g - mean)'),
+   which allows for any overdispersion and for correlation within a group, with Student's t
+   on G - 1 degrees of freedom (:mod:`squeal.jackknife`). By default (``interval="block"``)
+   the groups are blocks of consecutive days as long as the persistence of the day residuals
+   requires (:func:`squeal.jackknife.choose_block_days`): calendar months are too short when
+   spells outlast them, and their intervals then cover less than they claim (about 93 % for a
+   nominal 95 % on the synthetic stand-in, against about 95 % for the chosen blocks:
+   ``benchmarks/results/coverage.csv``). ``interval="month"`` keeps the month jackknife,
+   ``"days"`` the independent-days covariance (which is kept for comparison in any case).
+   The joint region of (alpha, beta) is :mod:`squeal.intervals`'.
 
    In both, p_model of a bin is the fitted P at the bin's mean RH, and
    ``r2_pearson`` = corr(p_mean, p_model)^2 (the paper's "correlation coefficient squared") and
@@ -55,6 +61,13 @@ from scipy.special import ndtri
 
 from squeal import diagnostics, intervals, jackknife, models, results
 from squeal.errors import SquealError
+from squeal.humiditybins import (  # noqa: F401 (re-exported: steps 1-2 of the module docstring)
+    BIN_COLUMNS,
+    daily_squeal_fraction,
+    humidity_bin_edges,
+    humidity_bin_index,
+    humidity_bins,
+)
 from squeal.jackknife import MIN_JACKKNIFE_MONTHS, calendar_month_index  # noqa: F401 (re-exported)
 from squeal.models import SQRT2
 from squeal.paper import paper_value
@@ -64,91 +77,11 @@ METHODS = ("bins", "mle")
 #: How the intervals of alpha and beta are made (``fit_squeal_model(interval=...)``).
 INTERVALS = ("block", "month", "days")
 #: The interval kind ``fit_squeal_model`` and ``squeal fit`` use unless told.
-DEFAULT_INTERVAL = "month"
+DEFAULT_INTERVAL = "block"
 #: Column of the coefficient table for the target of a fit of synthetic data.
 TARGET_COLUMN = "target"
 #: Columns of the per-day table this module reads (the ``squeal.daytable`` contract).
 DAY_COLUMNS = ("n_passes", "n_squeal", "rh_percent")
-#: Columns of the binned table, in order.
-BIN_COLUMNS = ("rh_lo", "rh_hi", "n_days", "rh_mean", "p_mean", "p_sd", "ci_lo", "ci_hi")
-
-
-def humidity_bin_edges(bin_width_percent: float = 10.0) -> np.ndarray:
-    """Edges of the relative-humidity bins: 0, w, 2w, ... and a last edge at 100 [%].
-
-    >>> humidity_bin_edges(25.0).tolist()
-    [0.0, 25.0, 50.0, 75.0, 100.0]
-    >>> humidity_bin_edges(30.0).tolist()
-    [0.0, 30.0, 60.0, 90.0, 100.0]
-    """
-    w = float(bin_width_percent)
-    if not (math.isfinite(w) and 0.0 < w <= 100.0):
-        raise SquealError(f"bin width must be within (0, 100] %RH, got {bin_width_percent}")
-    n_bins = math.ceil(100.0 / w - 1e-9)
-    return np.minimum(np.arange(n_bins + 1) * w, 100.0)
-
-
-def humidity_bin_index(rh_percent, edges) -> np.ndarray:
-    """Index of the bin each relative humidity [%] falls in; 100 % falls in the last bin.
-
-    >>> humidity_bin_index([0.0, 9.99, 10.0, 99.9, 100.0], humidity_bin_edges(10.0)).tolist()
-    [0, 0, 1, 9, 9]
-    """
-    rh = np.asarray(rh_percent, dtype=float)
-    if np.any(~np.isfinite(rh)) or np.any((rh < 0.0) | (rh > 100.0)):
-        raise SquealError("relative humidity must be finite and within 0-100 %")
-    index = np.searchsorted(edges, rh, side="right") - 1
-    return np.minimum(index, len(edges) - 2)
-
-
-def daily_squeal_fraction(days: pd.DataFrame) -> np.ndarray:
-    """p_d = n_squeal / n_passes of each day [-] (the per-day table of ``squeal.daytable``)."""
-    return days["n_squeal"].to_numpy(float) / days["n_passes"].to_numpy(float)
-
-
-def humidity_bins(days: pd.DataFrame, bin_width_percent: float = 10.0,
-                  confidence: float = 0.95) -> pd.DataFrame:
-    """Bin the daily squeal fractions by the day's mean relative humidity.
-
-    Parameters
-    ----------
-    days : pandas.DataFrame
-        Per-day table with ``n_passes`` (> 0), ``n_squeal`` and ``rh_percent`` [%].
-    bin_width_percent : float
-        Bin width w [%RH]; edges 0, w, ..., 100 (the paper: 10).
-    confidence : float
-        Level of the t interval of each bin mean (the paper: 0.95).
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per bin, empty bins included, with ``rh_lo``, ``rh_hi`` [%], ``n_days``,
-        ``rh_mean`` [%] (mean RH of the bin's days), ``p_mean`` and ``p_sd`` (mean and sample
-        sd of p_d) and ``ci_lo``, ``ci_hi`` (the t interval; NaN where n_days < 2).
-
-    >>> days = pd.DataFrame({"n_passes": [100, 100, 100], "n_squeal": [2, 4, 9],
-    ...                      "rh_percent": [12.0, 18.0, 55.0]})
-    >>> humidity_bins(days)[["rh_lo", "n_days", "rh_mean", "p_mean"]].iloc[1].tolist()
-    [10.0, 2.0, 15.0, 0.03]
-    """
-    edges = humidity_bin_edges(bin_width_percent)
-    n_bins = len(edges) - 1
-    p_day = daily_squeal_fraction(days)
-    rh = days["rh_percent"].to_numpy(float)
-    index = humidity_bin_index(rh, edges)
-    n = np.bincount(index, minlength=n_bins)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rh_mean = np.bincount(index, rh, minlength=n_bins) / n
-        p_mean = np.bincount(index, p_day, minlength=n_bins) / n
-        deviation = p_day - p_mean[index]  # two passes, for an accurate sd
-        p_sd = np.sqrt(np.bincount(index, deviation**2, minlength=n_bins) / (n - 1))
-        p_sd[n < 2] = np.nan
-        half = stats.t.ppf(0.5 + confidence / 2.0, np.maximum(n - 1, 1)) * p_sd / np.sqrt(n)
-    return pd.DataFrame({
-        "rh_lo": edges[:-1], "rh_hi": edges[1:], "n_days": n,
-        "rh_mean": rh_mean, "p_mean": p_mean, "p_sd": p_sd,
-        "ci_lo": p_mean - half, "ci_hi": p_mean + half,
-    })
 
 
 def squeal_probability_fitted(rh_percent, alpha: float, beta: float, kappa: float,
@@ -652,7 +585,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
         Level of the intervals of alpha, beta and of the bin means.
     interval : {"block", "month", "days"}
         How the intervals are made (:data:`INTERVALS`): a delete-one-block jackknife with
-        blocks chosen from the data, a delete-one-month jackknife (default), or the
+        blocks chosen from the data (default), a delete-one-month jackknife, or the
         independent-days covariance; the jackknives need :data:`MIN_JACKKNIFE_MONTHS`
         calendar months of dated days, else the independent-days covariance is used.
 

@@ -26,9 +26,13 @@ persistent part plus independent day-to-day (binomial) noise -- is fitted to lag
 synthetic stand-in in ``benchmarks/results/coverage.csv``). The block is the shortest with
 R(b) >= :data:`BLOCK_VARIANCE_SHARE` (:func:`block_variance_share`), at most a
 :data:`MIN_BLOCKS`-th of the span. Why not calendar months: on the synthetic stand-in the
-residuals' persistence (phi ~ 0.9, a rail-head contamination spell) makes R(month) ~ 0.77, and
-the month jackknife's intervals cover the target about 93 % of the time, its joint region
-about 90 % (``benchmarks/bench_coverage.py``).
+residuals' persistence (a share c ~ 0.16 with phi ~ 0.89: the generator's rail-head
+contamination, an AR(1) of 0.9) makes R(30 days) ~ 0.77, and over 3000 three-year campaigns
+(1000 of each site design of ``squeal simulate --sites 3``) the month jackknife's 95 %
+intervals of beta cover the target in 93.2 % (bins) and 92.8 % (MLE) of campaigns, the
+blocks chosen here (about 9 of 130 days) in 94.9 % and 94.8 % (Monte Carlo standard errors
+0.4-0.5; ``benchmarks/results/coverage.csv``, :mod:`squeal.coverage`). Over one-year campaigns
+the cap binds (blocks of 45 days) and they cover in 93-94.5 %.
 """
 
 from __future__ import annotations

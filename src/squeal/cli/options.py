@@ -120,7 +120,7 @@ def add_bin_width_argument(p) -> None:
 
 #: ``squeal.fitting.INTERVALS`` and ``DEFAULT_INTERVAL`` (written here so that building the
 #: parser does not import the statistics; a test checks they agree).
-INTERVALS, DEFAULT_INTERVAL = ("block", "month", "days"), "month"
+INTERVALS, DEFAULT_INTERVAL = ("block", "month", "days"), "block"
 
 
 def add_interval_argument(p) -> None:
