@@ -688,7 +688,8 @@ def _write_campaign_files(campaign: Campaign, out: Path, passes_name: str, weath
                              from_pandas=True),
         "train_id": pa.array(p["train_id"].to_numpy(), pa.int32()),
         "axle_id": pa.array(p["axle_id"].to_numpy(), pa.int32()),
-        "direction": pa.array(p["direction"].to_numpy(dtype=object), pa.string()),
+        # the column's own Arrow strings (the same array as from its Python strings)
+        "direction": pa.array(p["direction"].array, pa.string()),
     }
     if passes_name.endswith(".parquet"):
         ms = (p["timestamp"].dt.tz_convert("UTC").dt.tz_localize(None)
