@@ -163,3 +163,22 @@ def test_pooled_target_of_one_site_is_its_target_and_of_equal_sites_their_beta(m
                                                       {"A": 730, "B": 400})
     assert beta == pytest.approx(still.beta, abs=5e-4)
     assert alphas["B"] == pytest.approx(1.3, abs=2e-4)
+
+
+def test_expected_daily_probability_is_computed_once_and_read_only():
+    """recovery.expected_daily_probability keeps its nodes per (design, days, nodes): a second
+    call hands out the same read-only arrays, equal to a fresh computation; another design
+    gets its own."""
+    design = synthetic.CampaignDesign()
+    first = recovery.expected_daily_probability(design, 400)
+    again = recovery.expected_daily_probability(design, 400)
+    fresh = recovery._expected_daily_probability.__wrapped__(
+        design, 400, recovery.QUADRATURE_NODES, synthetic.squeal_probability_per_pass)
+    for a, b, c in zip(first, again, fresh, strict=True):
+        assert a is b and not a.flags.writeable
+        np.testing.assert_array_equal(a, c)
+    with pytest.raises(ValueError):
+        first[2][0] = 0.0
+    other = recovery.expected_daily_probability(
+        recovery.scaled_scatter_design(design, 2.0), 400)
+    assert not np.array_equal(other[2], first[2])

@@ -21,6 +21,7 @@ records beside the generating ones, and the values the fit's intervals should co
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Sequence
 
@@ -259,6 +260,10 @@ def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
                                n_nodes: int = QUADRATURE_NODES):
     """The generator's days as weighted quadrature nodes: (RH [%], weight, E[P | RH]).
 
+    Computed once per (design, days, nodes) in a process and then handed out again as
+    read-only arrays: a site's targets of both methods and of the pooled fit
+    (:func:`closed_form_targets`, :func:`pooled_closed_form_target`) use the same nodes.
+
     Over the campaign's ``n_days`` dates (from ``design.start_date``) each day's RH is
     100 expit(logit(seasonal mean) + x) with the stationary anomaly x ~ N(0, s^2)
     (:func:`squeal.synthetic.daily_mean_rh_percent`; AR(1) persistence changes which days
@@ -271,8 +276,16 @@ def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
 
     Returns
     -------
-    (rh_percent, weight, probability) : three 1-d arrays of equal length
+    (rh_percent, weight, probability) : three 1-d arrays of equal length (read-only)
     """
+    # the generator's probability function is part of the key (a test may replace it)
+    return _expected_daily_probability(design, int(n_days), int(n_nodes),
+                                       synthetic.squeal_probability_per_pass)
+
+
+@functools.lru_cache(maxsize=64)
+def _expected_daily_probability(design: synthetic.CampaignDesign, n_days: int, n_nodes: int,
+                                probability_per_pass):
     dates = synthetic._dates(design, int(n_days))
     climate = design.climate
     # The days of a year share their season: one row per calendar day of year, weighted.
@@ -293,10 +306,13 @@ def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
     for rained, p_state in ((1.0, p_rain), (0.0, 1.0 - p_rain)):
         shift = -design.rain_friction_drop * (rained - p_rain)
         for e, w in zip(nodes, node_weights, strict=True):
-            probability += (p_state * w)[:, None] * synthetic.squeal_probability_per_pass(
+            probability += (p_state * w)[:, None] * probability_per_pass(
                 mu + shift[:, None] + normal_sd * e, design)
     weight = days_each[:, None] * node_weights[None, :] / days_each.sum()
-    return rh.ravel(), weight.ravel(), probability.ravel()
+    out = rh.ravel(), weight.ravel(), probability.ravel()
+    for array in out:
+        array.setflags(write=False)  # shared by every later call with the same arguments
+    return out
 
 
 def closed_form_target(design: synthetic.CampaignDesign, n_days: int, method: str = "mle",
