@@ -318,3 +318,17 @@ def test_written_campaign_files_are_byte_identical_to_the_code_before_the_fast_p
         synthetic.write_campaign(c, tmp_path / fmt, format=fmt, progress=False)
     for (fmt, name), expected in CAMPAIGN_FILE_HASHES.items():
         assert sha256(tmp_path / fmt / name) == expected, (fmt, name)
+
+
+@pytest.mark.parametrize("phi, sd, n", [(0.7, 0.45, 1096), (0.95, 0.02, 5000), (0.0, 1.0, 10),
+                                        (-0.3, 2.0, 300), (0.5, 1.0, 1), (0.5, 1.0, 0)])
+def test_ar1_series_is_bit_for_bit_scipys_lfilter(phi, sd, n):
+    from scipy.signal import lfilter
+
+    series = synthetic.ar1_series(np.random.default_rng(11), n, phi, sd)
+    rng = np.random.default_rng(11)
+    innovations = rng.normal(0.0, sd * np.sqrt(1.0 - phi**2), size=n)
+    if n:
+        innovations[0] = rng.normal(0.0, sd)
+    np.testing.assert_array_equal(series, lfilter([1.0], [1.0, -phi], innovations))
+    assert series.dtype == float and series.shape == (n,)

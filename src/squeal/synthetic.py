@@ -40,6 +40,7 @@ per-day table directly (same days, RH, friction and pass counts for the same see
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 from dataclasses import asdict, dataclass, field
@@ -113,14 +114,17 @@ def seasonal_mean_rh_percent(dates, climate: HumidityClimate = HumidityClimate()
 def ar1_series(rng: np.random.Generator, n: int, phi: float, sd: float) -> np.ndarray:
     """A stationary AR(1) series x_t = phi x_{t-1} + e_t with stationary standard deviation ``sd``.
 
-    Computed with :func:`scipy.signal.lfilter` (no Python loop).
+    The recursion runs in :func:`itertools.accumulate` over Python floats: the same arithmetic
+    as :func:`scipy.signal.lfilter` ``([1], [1, -phi])``, bit for bit (tested), without
+    importing :mod:`scipy.signal` (about 0.2 s of every process that simulates).
     """
-    from scipy.signal import lfilter
-
     innovations = rng.normal(0.0, sd * np.sqrt(1.0 - phi**2), size=n)
     if n:
         innovations[0] = rng.normal(0.0, sd)  # start in the stationary distribution
-    return lfilter([1.0], [1.0, -phi], innovations)
+    phi = float(phi)
+    return np.fromiter(itertools.accumulate(innovations.tolist(),
+                                            lambda previous, e: e + phi * previous),
+                       dtype=float, count=n)
 
 
 def daily_mean_rh_percent(rng: np.random.Generator, dates,
