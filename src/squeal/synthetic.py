@@ -480,8 +480,9 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
     disable = None if progress is None else not progress
     blocks = np.array_split(np.arange(len(trains)), max(1, n_days // 30))
     block_streams = streams["passes"].spawn(len(blocks))
-    columns = {name: [] for name in ("timestamp_ns", "speed_kmh", "squeal", "level_db",
-                                       "train_id", "axle_id", "up", "day")}
+    names = ("timestamp_ns", "speed_kmh", "squeal", "level_db", "train_id", "axle_id",
+             "direction", "day")
+    parts = []
     for rows, rng in tqdm(list(zip(blocks, block_streams, strict=True)), desc="simulating",
                           unit="block", disable=disable, leave=False):
         tr = trains.iloc[rows]
@@ -499,26 +500,17 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
         n_sq = int(squeal.sum())
         level[squeal] = np.round(design.squeal_threshold_db + rng.exponential(
             design.squeal_level_excess_mean_db, n_sq), 1)
-        for name, values in (("timestamp_ns", ts // 10**6 * 10**6),  # millisecond resolution
-                             ("speed_kmh", np.maximum(np.round(speed, 1), 0.1)),
-                             ("squeal", squeal), ("level_db", level),
-                             ("train_id", (rows[train_of]).astype(np.int32)),
-                             ("axle_id", axle_id), ("up", tr["up"].to_numpy()[train_of]),
-                             ("day", day)):
-            columns[name].append(values)
-    # The passes in time order. They are made train by train and axle by axle, i.e. already
-    # in (train_id, axle_id) order, so a stable sort on the time alone is the (time, train_id,
-    # axle_id) order; sorting the arrays before making the table (and the text of the
-    # direction once, after) gives the same table as sorting the table, for less work.
-    columns = {name: np.concatenate(parts) for name, parts in columns.items()}
-    order = np.argsort(columns["timestamp_ns"], kind="stable")
-    columns = {name: values[order] for name, values in columns.items()}
-    passes = pd.DataFrame({
-        "timestamp_ns": columns["timestamp_ns"], "speed_kmh": columns["speed_kmh"],
-        "squeal": columns["squeal"], "level_db": columns["level_db"],
-        "train_id": columns["train_id"], "axle_id": columns["axle_id"],
-        "direction": _direction_text(columns["up"]), "day": columns["day"],
-    })
+        parts.append((ts // 10**6 * 10**6, np.maximum(np.round(speed, 1), 0.1),  # ms resolution
+                      squeal, level, (rows[train_of]).astype(np.int32), axle_id,
+                      tr["up"].to_numpy()[train_of], day))
+    # Passes are made train by train and axle by axle, i.e. in (train_id, axle_id) order, so a
+    # stable sort on the time alone is the (time, train_id, axle_id) order: the arrays are
+    # sorted before the table is made, and the direction's text is made once, after.
+    columns = [np.concatenate(c) for c in zip(*parts, strict=True)]
+    order = np.argsort(columns[0], kind="stable")
+    columns = [c[order] for c in columns]
+    columns[6] = _direction_text(columns[6])
+    passes = pd.DataFrame(dict(zip(names, columns, strict=True)))
     days["n_passes"] = np.bincount(passes["day"], minlength=n_days)
     days["n_squeal"] = np.bincount(passes["day"], weights=passes["squeal"],
                                    minlength=n_days).astype(np.int64)
