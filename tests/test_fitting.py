@@ -397,15 +397,20 @@ def test_mle_of_noise_free_counts_converges_to_the_generating_values():
 
 
 def _mle_both_ways(days):
+    from squeal import probit
+
     start = fitting._fit_bins(fitting.humidity_bins(days), KAPPA, 0.6, -0.0022)[0]
-    return (fitting._fit_mle(days, KAPPA, 0.6, -0.0022, start),
-            fitting._fit_mle_glm(days, KAPPA, 0.6, -0.0022, start))
+    mu = models.friction_from_humidity(days["rh_percent"].to_numpy(float), 0.6, -0.0022)
+    x = np.sqrt(2.0) * np.column_stack([np.ones_like(mu), mu])
+    glm = probit.glm_fit(x, days["n_passes"].to_numpy(float), days["n_squeal"].to_numpy(float),
+                         -np.sqrt(2.0) * KAPPA, start)
+    return fitting._fit_mle(days, KAPPA, 0.6, -0.0022, start), glm
 
 
 @pytest.mark.parametrize("seed, n_days", [(1000, 1096), (1001, 1096), (1200, 365), (3, 40)])
 def test_mle_by_fisher_scoring_is_statsmodels_glm(seed, n_days):
-    """fitting._fit_mle (Fisher scoring, squeal.probit) and _fit_mle_glm (statsmodels' IRLS):
-    the same estimates, quasi-binomial covariance and Pearson scale."""
+    """fitting._fit_mle (Fisher scoring, probit.quasi_binomial_fit) and probit.glm_fit
+    (statsmodels' IRLS): the same estimates, quasi-binomial covariance and Pearson scale."""
     from squeal import synthetic
 
     (theta, cov, scale), (theta_glm, cov_glm, scale_glm) = _mle_both_ways(

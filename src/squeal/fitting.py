@@ -51,7 +51,6 @@ their estimates are strongly correlated and their intervals depend on mu0 and mu
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -464,92 +463,22 @@ def _fit_bins(bins, kappa, mu_intercept, mu_slope):
     return theta, covariance, dispersion
 
 
-#: The Fisher-scoring fit of :func:`_fit_mle` counts as converged when its last step is below
-#: this (on alpha and beta [-]); else statsmodels' GLM is asked.
-MLE_STEP_TOLERANCE = 1e-10
-
-
 def _fit_mle(days, kappa, mu_intercept, mu_slope, start):
     """(alpha, beta), their quasi-binomial covariance and the Pearson scale of the probit
-    maximum likelihood of the daily counts (``"mle"`` of the module docstring).
-
-    Fisher scoring from the bins estimate (:func:`squeal.probit.fisher_scoring`; the
-    expected information is the IRLS weight matrix X'WX statsmodels' GLM ends with) and the
-    covariance phi I(theta)^-1 with phi = sum_d n_d (f_d - P_d)^2 / (P_d (1 - P_d)) / (days - 2),
-    statsmodels' ``scale="X2"`` (tested: the same estimates, covariance and scale as the GLM
-    to 1e-9 on simulated campaigns, in a tenth of the time; on noise-free expected counts,
-    where the GLM's IRLS stalls and its Newton fallback takes the covariance from the
-    observed information, the covariances differ by about 1e-4 relative, the estimates by
-    1e-15). Where the steps do not settle below
-    :data:`MLE_STEP_TOLERANCE`, or too few days leave no degrees of freedom, statsmodels' GLM
-    (IRLS, then Newton's method) does the fit: :func:`_fit_mle_glm`.
-    """
+    maximum likelihood of the daily counts (``"mle"`` of the module docstring), from the bins
+    estimate ``start``: by Fisher scoring (:func:`squeal.probit.quasi_binomial_fit`), or by
+    statsmodels' GLM where that does not settle (:func:`squeal.probit.glm_fit`)."""
     from squeal import probit
 
     n_passes = days["n_passes"].to_numpy(float)
     n_squeal = days["n_squeal"].to_numpy(float)
     mu = models.friction_from_humidity(days["rh_percent"].to_numpy(float), mu_intercept,
                                        mu_slope)
-    exog = SQRT2 * np.column_stack([np.ones_like(mu), mu])
-    offset = -SQRT2 * kappa
-    if len(mu) > 2:
-        with np.errstate(all="ignore"):
-            try:
-                theta, last_step = probit.fisher_scoring(exog, n_passes, n_squeal, offset,
-                                                         start, iterations=50,
-                                                         tolerance=1e-13)
-                _, info = probit.score_and_information(exog, n_passes, n_squeal, offset,
-                                                       theta[None, :])
-                inverse = np.linalg.inv(info[0])
-            except np.linalg.LinAlgError:
-                last_step = math.nan
-        if last_step < MLE_STEP_TOLERANCE and np.all(np.isfinite(inverse)):
-            p = models.squeal_probability_complex(mu, theta[0], theta[1], kappa)
-            fraction = n_squeal / n_passes
-            with np.errstate(all="ignore"):
-                scale = float(np.sum(n_passes * (fraction - p) ** 2 / (p * (1.0 - p)))
-                              / (len(mu) - 2))
-            if math.isfinite(scale):
-                return theta, inverse * scale, scale
-    return _fit_mle_glm(days, kappa, mu_intercept, mu_slope, start)
-
-
-def _fit_mle_glm(days, kappa, mu_intercept, mu_slope, start):
-    """:func:`_fit_mle` by statsmodels' binomial GLM with a probit link."""
-    from statsmodels.genmod import families
-    from statsmodels.genmod.generalized_linear_model import GLM
-    from statsmodels.tools.sm_exceptions import PerfectSeparationWarning
-
-    n_passes = days["n_passes"].to_numpy(float)
-    n_squeal = days["n_squeal"].to_numpy(float)
-    mu = models.friction_from_humidity(days["rh_percent"], mu_intercept, mu_slope)
     # Probit link: P = Phi(eta), eta = sqrt2 (alpha + beta mu - kappa).
     exog = SQRT2 * np.column_stack([np.ones_like(mu), mu])
-    offset = np.full_like(mu, -SQRT2 * kappa)
-    family = families.Binomial(link=families.links.Probit())
-    # Proportions with the day's passes as variance weights: the binomial likelihood of the
-    # counts, and a Pearson chi^2 that weights each day by its number of passes.
-    model = GLM(n_squeal / n_passes, exog, family=family, offset=offset, var_weights=n_passes)
-    with warnings.catch_warnings():
-        # statsmodels warns of "perfect separation" when the fit reproduces every day exactly
-        # (noise-free counts); with counts that is a perfect fit, not a failure.
-        warnings.simplefilter("ignore", PerfectSeparationWarning)
-        warnings.simplefilter("ignore", RuntimeWarning)
-        try:
-            # IRLS converges in a few iterations; on a near-perfect fit (expected counts) its
-            # deviance test can stall, and Newton's method below finishes the job.
-            result = model.fit(start_params=start, scale="X2", maxiter=25)
-            converged = bool(result.converged)
-            if not converged:
-                result = model.fit(start_params=result.params, scale="X2", method="newton",
-                                   maxiter=100, disp=False)
-                converged = bool(result.mle_retvals["converged"])
-        except (np.linalg.LinAlgError, ValueError) as err:
-            raise SquealError(f"the maximum-likelihood fit failed: {err}") from None
-    params = np.asarray(result.params, dtype=float)
-    if not (converged and np.all(np.isfinite(params))):
-        raise SquealError("the maximum-likelihood fit of the daily counts did not converge")
-    return params, np.asarray(result.cov_params(), dtype=float), float(result.scale)
+    offset = -SQRT2 * kappa
+    fit = probit.quasi_binomial_fit(exog, n_passes, n_squeal, offset, start)
+    return fit if fit is not None else probit.glm_fit(exog, n_passes, n_squeal, offset, start)
 
 
 def normal_interval(estimate: float, variance: float, quantile: float):

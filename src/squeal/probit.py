@@ -180,3 +180,78 @@ def fisher_scoring(x, n, y, offset, start, keep=None, iterations: int = 8,
             if not np.isfinite(last_step):
                 break
     return (theta[0] if one_fit else theta), float(last_step)
+
+
+#: :func:`quasi_binomial_fit` counts as converged when its last step is below this [-].
+STEP_TOLERANCE = 1e-10
+
+
+def quasi_binomial_fit(x, n, y, offset, start):
+    """One probit maximum likelihood with a quasi-binomial covariance, by Fisher scoring.
+
+    Returns ``(theta, covariance, scale)``: the estimate from ``start``
+    (:func:`fisher_scoring`), phi I(theta)^-1 with I the expected information (the IRLS weight
+    matrix X'WX statsmodels' GLM ends with) and phi = sum_i n_i (y_i/n_i - P_i)^2 /
+    (P_i (1 - P_i)) / (rows - k), statsmodels' ``scale="X2"``; the same as :func:`glm_fit`
+    (tested: estimates to 1e-10, covariance to 1e-9, scale to 1e-12 on simulated campaigns,
+    in a tenth of the time; on noise-free expected counts, where the GLM's IRLS stalls and its
+    Newton fallback takes the covariance from the observed information, the covariances
+    differ by about 1e-4 relative). None where the steps do not settle below
+    :data:`STEP_TOLERANCE`, the information is singular, or no degrees of freedom are left.
+    """
+    x = np.asarray(x, dtype=float)
+    n, y = np.asarray(n, dtype=float), np.asarray(y, dtype=float)
+    if len(x) <= x.shape[1]:
+        return None
+    with np.errstate(all="ignore"):
+        try:
+            theta, last_step = fisher_scoring(x, n, y, offset, start, iterations=50,
+                                              tolerance=1e-13)
+            _, info = score_and_information(x, n, y, offset, theta[None, :])
+            inverse = np.linalg.inv(info[0])
+        except np.linalg.LinAlgError:
+            return None
+        if not (last_step < STEP_TOLERANCE and np.all(np.isfinite(inverse))):
+            return None
+        p = ndtr(x @ theta + offset)
+        scale = float(np.sum(n * (y / n - p) ** 2 / (p * (1.0 - p))) / (len(x) - x.shape[1]))
+    return (theta, inverse * scale, scale) if np.isfinite(scale) else None
+
+
+def glm_fit(x, n, y, offset, start):
+    """:func:`quasi_binomial_fit` by statsmodels' binomial GLM with a probit link (IRLS, then
+    Newton's method where IRLS stalls); a :class:`squeal.errors.SquealError` if it fails."""
+    import warnings
+
+    from statsmodels.genmod import families
+    from statsmodels.genmod.generalized_linear_model import GLM
+    from statsmodels.tools.sm_exceptions import PerfectSeparationWarning
+
+    from squeal.errors import SquealError
+
+    n, y = np.asarray(n, dtype=float), np.asarray(y, dtype=float)
+    family = families.Binomial(link=families.links.Probit())
+    # Proportions with the day's passes as variance weights: the binomial likelihood of the
+    # counts, and a Pearson chi^2 that weights each day by its number of passes.
+    model = GLM(y / n, x, family=family, offset=np.broadcast_to(offset, n.shape).astype(float),
+                var_weights=n)
+    with warnings.catch_warnings():
+        # statsmodels warns of "perfect separation" when the fit reproduces every day exactly
+        # (noise-free counts); with counts that is a perfect fit, not a failure.
+        warnings.simplefilter("ignore", PerfectSeparationWarning)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            # IRLS converges in a few iterations; on a near-perfect fit (expected counts) its
+            # deviance test can stall, and Newton's method below finishes the job.
+            result = model.fit(start_params=start, scale="X2", maxiter=25)
+            converged = bool(result.converged)
+            if not converged:
+                result = model.fit(start_params=result.params, scale="X2", method="newton",
+                                   maxiter=100, disp=False)
+                converged = bool(result.mle_retvals["converged"])
+        except (np.linalg.LinAlgError, ValueError) as err:
+            raise SquealError(f"the maximum-likelihood fit failed: {err}") from None
+    params = np.asarray(result.params, dtype=float)
+    if not (converged and np.all(np.isfinite(params))):
+        raise SquealError("the maximum-likelihood fit of the daily counts did not converge")
+    return params, np.asarray(result.cov_params(), dtype=float), float(result.scale)
