@@ -164,3 +164,28 @@ def test_calibration_table_groups_days_by_predicted_p():
     # a calibrated model: every group's interval holds its predicted P
     assert np.all((table["ci_lo"] < table["p_predicted"]) & (table["p_predicted"]
                                                                < table["ci_hi"]))
+
+
+def test_binomial_logpmf_is_bit_for_bit_scipys():
+    """diagnostics.binomial_logpmf: scipy's own formula where the counts are whole (the same
+    bits as stats.binom.logpmf), scipy itself for fractional or impossible counts."""
+    from scipy import stats
+
+    rng = np.random.default_rng(12)
+    n = rng.integers(0, 3000, 500).astype(float)
+    k = np.floor(rng.uniform(0, 1, 500) * (n + 1))
+    p = rng.uniform(0, 1, 500)
+    p[:5] = [0.0, 1.0, 1e-300, 0.5, 1 - 1e-16]
+    np.testing.assert_array_equal(diagnostics.binomial_logpmf(k, n, p),
+                                  stats.binom.logpmf(k, n, p))
+    for k_odd in (k + 0.5, k - n - 1.0):  # fractional; below 0
+        np.testing.assert_array_equal(diagnostics.binomial_logpmf(k_odd, n, p),
+                                      stats.binom.logpmf(k_odd, n, p))
+
+
+def test_bin_means_t_quantile_is_bit_for_bit_scipys_t_ppf():
+    from scipy import special, stats
+
+    df = np.arange(1, 2000)
+    for q in (0.975, 0.95, 0.995, 0.6):
+        np.testing.assert_array_equal(special.stdtrit(df, q), stats.t.ppf(q, df))

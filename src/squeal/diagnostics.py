@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+from scipy import special, stats
 
 from squeal.errors import SquealError
 
@@ -61,7 +61,23 @@ def daily_log_likelihood(days: pd.DataFrame, p_model) -> np.ndarray:
     [-0.9482, -1.0536]
     """
     n, k = _counts(days)
-    return stats.binom.logpmf(k, n, _probabilities(p_model, len(n)))
+    return binomial_logpmf(k, n, _probabilities(p_model, len(n)))
+
+
+def binomial_logpmf(k, n, p) -> np.ndarray:
+    """log C(n, k) + k log p + (n - k) log(1 - p) [-]: ``scipy.stats.binom.logpmf``.
+
+    Where every k and n is a whole number with 0 <= k <= n and every p is within 0-1, the
+    formula scipy's binomial evaluates (``binom_gen._logpmf``) is called directly, bit for bit
+    the same (tested) without the per-call argument handling (about 0.1 ms a call); otherwise
+    (fractional or impossible counts, which scipy scores -inf or NaN) ``stats.binom.logpmf``.
+    """
+    k, n, p = (np.asarray(a, dtype=float) for a in (k, n, p))
+    if not (np.all(k == np.floor(k)) and np.all(n == np.floor(n)) and np.all(k >= 0.0)
+            and np.all(k <= n) and np.all((p >= 0.0) & (p <= 1.0))):
+        return stats.binom.logpmf(k, n, p)
+    combiln = special.gammaln(n + 1) - (special.gammaln(k + 1) + special.gammaln(n - k + 1))
+    return combiln + special.xlogy(k, p) + special.xlog1py(n - k, -p)
 
 
 def log_likelihood(days: pd.DataFrame, p_model) -> float:

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+from scipy import special
 
 from squeal.errors import SquealError
 
@@ -93,7 +93,9 @@ def humidity_bins(days: pd.DataFrame, bin_width_percent: float = 10.0,
         deviation = p_day - p_mean[index]  # two passes, for an accurate sd
         p_sd = np.sqrt(np.bincount(index, deviation**2, minlength=n_bins) / (n - 1))
         p_sd[n < 2] = np.nan
-        half = stats.t.ppf(0.5 + confidence / 2.0, np.maximum(n - 1, 1)) * p_sd / np.sqrt(n)
+        # Student's t quantile: scipy.special.stdtrit, the function stats.t.ppf evaluates
+        # (bit for bit, tested), without its per-call argument handling (0.2 ms a call)
+        half = special.stdtrit(np.maximum(n - 1, 1), 0.5 + confidence / 2.0) * p_sd / np.sqrt(n)
     return pd.DataFrame({
         "rh_lo": edges[:-1], "rh_hi": edges[1:], "n_days": n,
         "rh_mean": rh_mean, "p_mean": p_mean, "p_sd": p_sd,
