@@ -444,3 +444,21 @@ def test_mle_falls_back_to_the_glm_when_fisher_scoring_does_not_settle(monkeypat
     monkeypatch.setattr(probit, "fisher_scoring", lambda *a, **k: (np.zeros(2), math.nan))
     fallback = fitting._fit_mle(days, KAPPA, 0.6, -0.0022, np.array([1.0, -1.0]))
     assert np.max(np.abs(fallback[0] - glm[0])) < 1e-9
+
+
+@pytest.mark.parametrize("dates", [
+    pd.date_range("1969-12-20 13:00", periods=50, freq="17h"),
+    pd.date_range("2017-01-01", periods=1096, freq="D").astype("datetime64[us]"),
+    pd.to_datetime(["1950-03-04 23:59:59.999", "1949-12-31 00:00:01", "2020-02-29"],
+                   format="ISO8601"),
+])
+def test_month_index_and_day_offsets_of_datetime64_are_those_of_pandas(dates):
+    """jackknife.calendar_month_index and day_offsets take numpy's months and days of a
+    tz-naive datetime64 column: the same numbers as the pandas calendar path they keep for
+    other columns (here: the same dates as text)."""
+    as_dates = pd.DataFrame({"date": pd.Series(dates)})
+    as_text = pd.DataFrame({"date": pd.Series(dates).dt.strftime("%Y-%m-%dT%H:%M:%S.%f")})
+    np.testing.assert_array_equal(jackknife.calendar_month_index(as_dates),
+                                  jackknife.calendar_month_index(as_text))
+    np.testing.assert_array_equal(jackknife.day_offsets(as_dates),
+                                  jackknife.day_offsets(as_text))

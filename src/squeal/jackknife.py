@@ -62,6 +62,8 @@ def calendar_month_index(days: pd.DataFrame) -> np.ndarray | None:
     """0, 1, 2, ... for the calendar month of each day (None without a ``date`` column)."""
     if "date" not in days.columns:
         return None
+    if days["date"].dtype.kind == "M":  # tz-naive datetime64: numpy's months, same codes
+        return pd.factorize(days["date"].to_numpy().astype("datetime64[M]").astype(np.int64))[0]
     dates = pd.DatetimeIndex(pd.to_datetime(days["date"]))
     return pd.factorize(np.asarray(dates.year * 12 + dates.month))[0]
 
@@ -70,6 +72,9 @@ def day_offsets(days: pd.DataFrame) -> np.ndarray | None:
     """Days since the table's first date, 0, 1, ... (gaps kept; None without ``date``)."""
     if "date" not in days.columns:
         return None
+    if days["date"].dtype.kind == "M":  # tz-naive datetime64: numpy's days, same numbers
+        day = days["date"].to_numpy().astype("datetime64[D]").astype(np.int64)
+        return day - day.min()
     dates = pd.DatetimeIndex(pd.to_datetime(days["date"])).normalize()
     return np.asarray((dates - dates.min()) // pd.Timedelta(days=1), dtype=np.int64)
 
