@@ -481,7 +481,7 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
     blocks = np.array_split(np.arange(len(trains)), max(1, n_days // 30))
     block_streams = streams["passes"].spawn(len(blocks))
     names = ("timestamp_ns", "speed_kmh", "squeal", "level_db", "train_id", "axle_id",
-             "direction", "day")
+             "direction", "day")  # the passes' columns, the last only to count them by day
     parts = []
     for rows, rng in tqdm(list(zip(blocks, block_streams, strict=True)), desc="simulating",
                           unit="block", disable=disable, leave=False):
@@ -510,14 +510,11 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
     order = np.argsort(columns[0], kind="stable")
     columns = [c[order] for c in columns]
     columns[6] = _direction_text(columns[6])
-    passes = pd.DataFrame(dict(zip(names, columns, strict=True)))
-    days["n_passes"] = np.bincount(passes["day"], minlength=n_days)
-    days["n_squeal"] = np.bincount(passes["day"], weights=passes["squeal"],
+    days["n_passes"] = np.bincount(columns[7], minlength=n_days)
+    days["n_squeal"] = np.bincount(columns[7], weights=columns[2],
                                    minlength=n_days).astype(np.int64)
-    stamps = pd.to_datetime(passes.pop("timestamp_ns"), unit="ns", utc=True).dt.tz_convert(
-        design.tz)
-    passes.insert(0, "timestamp", stamps)
-    passes = passes.drop(columns="day")
+    columns[0] = pd.to_datetime(columns[0], unit="ns", utc=True).tz_convert(design.tz)
+    passes = pd.DataFrame(dict(zip(("timestamp",) + names[1:7], columns[:7], strict=True)))
     weather = days[["date", "rh_percent"]].copy()
     return Campaign(passes=passes, weather=weather, days=days,
                     truth=truth_parameters(design), design=design, seed=seed,
