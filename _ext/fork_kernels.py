@@ -435,5 +435,10 @@ def setup(app):
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--serve"]:
-        sys.exit(serve(int(sys.argv[2])))
+        code = serve(int(sys.argv[2]))
+        # the zygote holds nothing to save: skip tearing down its imported libraries (a few
+        # tenths of a second the build would wait for at its end)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
     sys.exit("usage: fork_kernels.py --serve FD (started by the Sphinx extension)")
