@@ -2,11 +2,12 @@
 
     .venv/bin/python benchmarks/bench_book.py [--repeat 3] [--json out.json] [--results CSV]
 
-Each repeat runs, from the repository root, ``make book`` once with ``data/generated/standin-*``
-and ``data/generated/memo`` removed (cold: the stand-in campaign is simulated and written
-again and every study computed, as on a fresh clone with the environment ready) and once more
-straight after (second: the stand-in and the memoized results of :mod:`squeal.memo` are
-reused). Every build re-executes every chapter (``--all``, ``execute_notebooks: force``).
+Each repeat runs, from the repository root, ``make book`` once after ``make clean`` and with
+``data/generated/`` removed (cold, the issue's definition: no build output, no chapter-time
+history, no stand-in campaign, no memoized results -- as on a fresh clone with the environment
+ready) and once more straight after (second: the stand-in, the memoized results of
+:mod:`squeal.memo` and the chapter-time history are reused). Every build re-executes every
+chapter (``--all``, ``execute_notebooks: force``).
 
 Per build it records the wall time and the CPU time of the whole build (every process ``make``
 started and waited for: Sphinx, its reading processes and the chapters' kernels), and per
@@ -43,7 +44,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from squeal import memo, paths  # noqa: E402
+from squeal import paths  # noqa: E402
 
 EXECUTED = re.compile(r"(?:^|/)chapters/([\w-]+)\.md: Executed notebook in ([\d.]+) seconds")
 TARGETS_S = {"cold": 30.0, "second": 20.0}
@@ -54,10 +55,12 @@ COLUMNS = ("when_utc", "commit", "kind", "repeat", "chapter", "wall_s", "cpu_s",
 
 
 def remove_caches() -> None:
-    """The cold state of a fresh clone: no stand-in campaign, no memoized results."""
-    for folder in paths.GENERATED.glob("standin-*"):
-        shutil.rmtree(folder, ignore_errors=True)
-    memo.clear()
+    """The cold state of a fresh clone with the environment ready: ``make clean`` (build output,
+    chapter-time history, caches) and no ``data/generated/`` (stand-in campaign, memoized
+    results, the beyond chapter's station file)."""
+    subprocess.run(["make", "clean"], cwd=ROOT, check=True, capture_output=True)
+    shutil.rmtree(paths.GENERATED, ignore_errors=True)
+    assert not paths.GENERATED.exists() and not (ROOT / "_build").exists()
 
 
 def children_cpu_s() -> float:
