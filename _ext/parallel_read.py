@@ -15,10 +15,12 @@ This extension
   its parallel read, returns one page per chunk), and orders the pages longest first by the
   longest of their execution times in the last :data:`HISTORY` builds
   (``_build/.chapter_times.json``, written at the end of each build from myst-nb's own
-  execution records; on a first build, the larger source file first), so that the slowest
-  chapter starts at once and the others fill the other processes -- also in a build whose
-  cached results (:mod:`squeal.memo`) are gone, where the chapter that was quick last time is
-  slow again.
+  execution records; on a first build, the chapters' times in the latest cold build measured
+  by ``benchmarks/bench_book.py``, ``benchmarks/results/book.csv``, and without those the
+  larger source file first), so that the slowest chapter starts at once and the others fill
+  the other processes -- also in a build whose cached results (:mod:`squeal.memo`) are gone,
+  where the chapter that was quick last time is slow again. Only the order depends on these
+  times, never what is executed.
 
 Per page it also records the CPU time [s] of the processes the page's reading started and
 waited for -- the chapter's kernel (``resource.getrusage(RUSAGE_CHILDREN)`` around the read, plus
@@ -116,11 +118,44 @@ def _set_jobs(app, config) -> None:
                 extension.parallel_write_safe = True
 
 
+#: Where ``benchmarks/bench_book.py`` keeps its measurements (relative to the book's folder).
+BENCHMARK_RESULTS = Path("benchmarks") / "results" / "book.csv"
+
+
+def measured_cold_times(path: Path) -> dict[str, float]:
+    """Each chapter's execution time [s] in the latest cold build ``bench_book.py`` recorded in
+    ``path`` (its CSV, committed with the code), by docname; empty without the file."""
+    import csv
+
+    try:
+        with open(path, newline="") as f:
+            rows = [r for r in csv.DictReader(f)
+                    if r.get("kind") == "cold" and not r.get("chapter", "(").startswith("(")]
+    except (OSError, KeyError, csv.Error):
+        return {}
+    if not rows:
+        return {}
+    latest = max(r["when_utc"] for r in rows)
+    times = {}
+    for r in rows:
+        if r["when_utc"] == latest:
+            try:
+                times[f"chapters/{r['chapter']}"] = float(r["wall_s"])
+            except ValueError:
+                pass
+    return times
+
+
 def _longest_first(app, env, docnames: list[str]) -> None:
     try:
         times = json.loads(_times_path(app).read_text())
     except (OSError, ValueError):
         times = {}
+    if not times:
+        # no build here yet (a fresh clone, or after `make clean`): the times of the latest
+        # measured cold build, so that the chapter slowest when nothing is cached starts first
+        # (by source size it would start fourth)
+        times = measured_cold_times(Path(app.srcdir) / BENCHMARK_RESULTS)
 
     def cost(name: str) -> tuple[float, int]:
         try:

@@ -187,3 +187,27 @@ def test_forked_kernels_give_the_same_book_as_kernels_started_the_usual_way(tmp_
     for i in range(N_CHAPTERS):
         page = (forked / "_build" / "html" / f"ch{i}.html").read_text()
         assert page == (usual / "_build" / "html" / f"ch{i}.html").read_text()
+
+
+def test_a_first_build_orders_chapters_by_the_latest_measured_cold_build(tmp_path):
+    sys.path.insert(0, str(ROOT / "_ext"))
+    try:
+        import parallel_read
+    finally:
+        sys.path.pop(0)
+    csv = tmp_path / "book.csv"
+    csv.write_text(
+        "when_utc,commit,kind,repeat,chapter,wall_s,cpu_s,load_1min,cpus\n"
+        "2026-12-16T19:00Z,a,cold,1,(whole build),40.0,50.0,0.1,2\n"
+        "2026-12-16T19:00Z,a,cold,1,field-fit,3.0,2.0,0.1,2\n"
+        "2026-12-16T19:00Z,a,cold,1,mechanics,9.0,8.0,0.1,2\n"
+        "2026-12-16T20:00Z,b,cold,1,field-fit,18.0,10.0,0.1,2\n"
+        "2026-12-16T20:00Z,b,cold,1,mechanics,12.0,6.0,0.1,2\n"
+        "2026-12-16T20:00Z,b,second,1,mechanics,30.0,4.0,0.1,2\n")
+    # the latest cold build only: not an older one, not a second build, not the whole build
+    assert parallel_read.measured_cold_times(csv) == {"chapters/field-fit": 18.0,
+                                                      "chapters/mechanics": 12.0}
+    assert parallel_read.measured_cold_times(tmp_path / "missing.csv") == {}
+    # the book's own file names chapters that exist
+    book = parallel_read.measured_cold_times(ROOT / parallel_read.BENCHMARK_RESULTS)
+    assert book and all((ROOT / f"{name}.md").is_file() for name in book)
