@@ -59,7 +59,7 @@ def test_block_variance_share_matches_simulated_block_sums():
 def test_choose_block_days_white_noise_persistent_and_capped():
     days = np.arange(1095)
     white = jackknife.choose_block_days(days, np.random.default_rng(4).normal(size=1095))
-    assert white.block_days < 10
+    assert white.block_days == 1 and white.c == 0.0  # noise is not read as persistence
     persistent = jackknife.choose_block_days(days, _persistent_series(1095, 0.3, 0.9, 5))
     assert persistent.block_days == 1095 // jackknife.MIN_BLOCKS  # the cap binds
     assert persistent.variance_share < jackknife.BLOCK_VARIANCE_SHARE

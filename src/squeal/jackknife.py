@@ -23,7 +23,8 @@ of the true one (the Bartlett weights of a block sum). The day table's own Pears
 (:func:`residual_autocorrelation`, on the calendar, gaps allowed), and rho_l = c phi^l -- a
 persistent part plus independent day-to-day (binomial) noise -- is fitted to lags 1 to
 :data:`MAX_LAG_DAYS` (:func:`persistence`; an ASSUMPTION about the form, checked on the
-synthetic stand-in in ``benchmarks/results/coverage.csv``). The block is the shortest with
+synthetic stand-in in ``benchmarks/results/coverage.csv``), unless its lag-one value lies
+within white noise's band (:func:`choose_block_days`). The block is the shortest with
 R(b) >= :data:`BLOCK_VARIANCE_SHARE` (:func:`block_variance_share`), at most a
 :data:`MIN_BLOCKS`-th of the span. Why not calendar months: on the synthetic stand-in the
 residuals' persistence (a share c ~ 0.16 with phi ~ 0.89: the generator's rail-head
@@ -41,7 +42,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import optimize
 from scipy.special import ndtr
 
 from squeal import models, probit
@@ -56,6 +56,8 @@ BLOCK_VARIANCE_SHARE = 0.95
 MIN_BLOCKS = 8
 #: Longest lag of the residual autocorrelation the persistence is fitted to [days].
 MAX_LAG_DAYS = 60
+#: Step of the grid of phi in :func:`persistence`.
+PHI_STEP = 0.001
 
 
 def calendar_month_index(days: pd.DataFrame) -> np.ndarray | None:
@@ -106,7 +108,9 @@ def residual_autocorrelation(offsets, residuals, max_lag: int) -> np.ndarray:
 def persistence(acf) -> tuple[float, float]:
     """(c, phi) of rho_l = c phi^l fitted by least squares to ``acf`` (rho_1, rho_2, ...),
     0 <= c <= 1, 0 <= phi <= 0.995: a persistent part (an AR(1) of lag-one autocorrelation phi)
-    that makes up a share c of the day-to-day variance, plus independent noise.
+    that makes up a share c of the day-to-day variance, plus independent noise. For each phi of
+    a grid of step :data:`PHI_STEP` the best c is sum rho_l phi^l / sum phi^2l (clipped to
+    [0, 1]); the pair of least squared error is returned.
 
     >>> c, phi = persistence(0.2 * 0.8 ** np.arange(1, 31))
     >>> round(c, 3), round(phi, 3)
@@ -117,10 +121,15 @@ def persistence(acf) -> tuple[float, float]:
     ok = np.isfinite(acf)
     if ok.sum() < 2:
         return 0.0, 0.0
-    start = [float(np.clip(acf[ok][0], 0.01, 0.99)), 0.5]
-    fit = optimize.least_squares(lambda p: p[0] * p[1] ** lags[ok] - acf[ok], start,
-                                 bounds=([0.0, 0.0], [1.0, 0.995]))
-    return float(fit.x[0]), float(fit.x[1])
+    rho, lags = acf[ok], lags[ok]
+    phi = np.arange(0.0, 0.995 + PHI_STEP / 2, PHI_STEP)
+    powers = phi[:, None] ** lags[None, :]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        c = np.clip(powers @ rho / np.sum(powers**2, axis=1), 0.0, 1.0)
+    c = np.nan_to_num(c)
+    sse = np.sum((c[:, None] * powers - rho[None, :]) ** 2, axis=1)
+    best = int(np.argmin(sse))
+    return float(c[best]), float(phi[best])
 
 
 def block_variance_share(block_days, c: float, phi: float):
@@ -155,12 +164,17 @@ def choose_block_days(offsets, residuals, share: float = BLOCK_VARIANCE_SHARE,
                       min_blocks: int = MIN_BLOCKS, max_lag: int = MAX_LAG_DAYS
                       ) -> BlockChoice:
     """The shortest block b [days] with R(b) >= ``share`` for the persistence of the day
-    residuals, at most span // ``min_blocks`` days (module docstring)."""
+    residuals, at most span // ``min_blocks`` days (module docstring). A persistence whose
+    lag-one autocorrelation c phi lies within white noise's 95 % band, 2 / sqrt(days), counts
+    as none (c = phi = 0: blocks of one day), so noise is not read as a faint, endless
+    persistence."""
     offsets = np.asarray(offsets, dtype=np.int64)
     span = int(offsets.max()) + 1
     longest = max(1, span // min_blocks)
     c, phi = persistence(residual_autocorrelation(offsets, residuals,
                                                   max(2, min(max_lag, span // 4))))
+    if c * phi < 2.0 / np.sqrt(offsets.size):  # lag one inside white noise's 95 % band
+        c, phi = 0.0, 0.0
     b = np.arange(1, longest + 1)
     enough = np.flatnonzero(block_variance_share(b, c, phi) >= share)
     block = int(b[enough[0]]) if enough.size else longest
