@@ -23,8 +23,7 @@ of the true one (the Bartlett weights of a block sum). The day table's own Pears
 (:func:`residual_autocorrelation`, on the calendar, gaps allowed), and rho_l = c phi^l -- a
 persistent part plus independent day-to-day (binomial) noise -- is fitted to lags 1 to
 :data:`MAX_LAG_DAYS` (:func:`persistence`; an ASSUMPTION about the form, checked on the
-synthetic stand-in in ``benchmarks/results/coverage.csv``), unless its lag-one value lies
-within white noise's band (:func:`choose_block_days`). The block is the shortest with
+synthetic stand-in in ``benchmarks/results/coverage.csv``). The block is the shortest with
 R(b) >= :data:`BLOCK_VARIANCE_SHARE` (:func:`block_variance_share`), at most a
 :data:`MIN_BLOCKS`-th of the span. Why not calendar months: on the synthetic stand-in the
 residuals' persistence (a share c ~ 0.16 with phi ~ 0.89: the generator's rail-head
@@ -164,17 +163,16 @@ def choose_block_days(offsets, residuals, share: float = BLOCK_VARIANCE_SHARE,
                       min_blocks: int = MIN_BLOCKS, max_lag: int = MAX_LAG_DAYS
                       ) -> BlockChoice:
     """The shortest block b [days] with R(b) >= ``share`` for the persistence of the day
-    residuals, at most span // ``min_blocks`` days (module docstring). A persistence whose
-    lag-one autocorrelation c phi lies within white noise's 95 % band, 2 / sqrt(days), counts
-    as none (c = phi = 0: blocks of one day), so noise is not read as a faint, endless
-    persistence."""
+    residuals, at most span // ``min_blocks`` days (module docstring). Errs on the long side:
+    days without persistence can be read as a faint, long one (a small c at phi near 1), which
+    makes the blocks longer and the intervals wider than needed, never narrower; discarding a
+    weak persistence as noise would make them too narrow (on one-year campaigns of the
+    stand-in, a white-noise test at lag one did: coverage 90-93 % instead of 93-94 %)."""
     offsets = np.asarray(offsets, dtype=np.int64)
     span = int(offsets.max()) + 1
     longest = max(1, span // min_blocks)
     c, phi = persistence(residual_autocorrelation(offsets, residuals,
                                                   max(2, min(max_lag, span // 4))))
-    if c * phi < 2.0 / np.sqrt(offsets.size):  # lag one inside white noise's 95 % band
-        c, phi = 0.0, 0.0
     b = np.arange(1, longest + 1)
     enough = np.flatnonzero(block_variance_share(b, c, phi) >= share)
     block = int(b[enough[0]]) if enough.size else longest
