@@ -20,7 +20,7 @@ Why not the ellipse (theta - theta_hat)' C^-1 (theta - theta_hat) <= Hotelling's
 calibration needs C to scatter like a Wishart matrix on the jackknife's degrees of freedom.
 Blocks of a seasonal climate are not exchangeable, C's smallest direction is estimated from
 the same few blocks, and on the synthetic stand-in the ellipse of the block jackknife covers
-the target in about 92.5 % of campaigns against about 95 % for the parallelogram (both
+the target in about 92.5 % of campaigns against about 94.5 % for the parallelogram (both
 computed in ``benchmarks/results/coverage.csv``; :attr:`JointRegion.ellipse_covers` is kept for
 that comparison).
 """

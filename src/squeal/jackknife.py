@@ -30,7 +30,7 @@ residuals' persistence (a share c ~ 0.16 with phi ~ 0.89: the generator's rail-h
 contamination, an AR(1) of 0.9) makes R(30 days) ~ 0.77, and over 3000 three-year campaigns
 (1000 of each site design of ``squeal simulate --sites 3``) the month jackknife's 95 %
 intervals of beta cover the target in 93.2 % (bins) and 92.8 % (MLE) of campaigns, the
-blocks chosen here (about 9 of 130 days) in 94.9 % and 94.8 % (Monte Carlo standard errors
+blocks chosen here (about 9 of 130 days) in 94.9 % and 94.9 % (Monte Carlo standard errors
 0.4-0.5; ``benchmarks/results/coverage.csv``, :mod:`squeal.coverage`). Over one-year campaigns
 the cap binds (blocks of 45 days) and they cover in 93-94.5 %.
 """
@@ -167,7 +167,7 @@ def choose_block_days(offsets, residuals, share: float = BLOCK_VARIANCE_SHARE,
     days without persistence can be read as a faint, long one (a small c at phi near 1), which
     makes the blocks longer and the intervals wider than needed, never narrower; discarding a
     weak persistence as noise would make them too narrow (on one-year campaigns of the
-    stand-in, a white-noise test at lag one did: coverage 90-93 % instead of 93-94 %)."""
+    stand-in, a white-noise test at lag one did: coverage 90-93.3 % instead of 93-94.5 %)."""
     offsets = np.asarray(offsets, dtype=np.int64)
     span = int(offsets.max()) + 1
     longest = max(1, span // min_blocks)
