@@ -136,6 +136,9 @@ def test_human_output_and_plot(campaigns, tmp_path):
             [out[name], out[f"{name}_se"], *out[f"{name}_ci"], truth[name],
              truth["targets"]["mle"][name]], abs=6e-5)
     assert any(line.startswith("target: what this fit converges to") for line in lines)
+    inside = [line for line in lines if line.startswith("target inside the 95 % intervals:")]
+    assert len(inside) == 1 and inside[0].endswith("(block intervals)")
+    assert re.search(r"alpha (yes|NO), beta (yes|NO), joint (yes|NO)", inside[0])
     assert any(line.startswith("correlation of alpha and beta")
                and line.split()[-1] == f"{out['corr_alpha_beta']:.4f}" for line in lines)
     assert any(line.startswith("dispersion of daily counts") for line in lines)

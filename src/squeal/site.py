@@ -139,6 +139,10 @@ class SiteFit(results.Reported):
         s = self.fit.summary(truth=truth, extra=extra)
         if target is not None:
             s.notes.append(TARGET_NOTE)
+            inside = {True: "yes", False: "NO", None: "-"}
+            s.notes.append("target inside the 95 % intervals: " + ", ".join(
+                f"{n} {inside[target[f'{n}_covered']]}" for n in ("alpha", "beta", "joint"))
+                + f" ({target['interval']} intervals)")
         if self.truth is not None:
             s.warnings.append(SYNTHETIC_NOTE)
             t = {k: results.format_value(self.truth.get(k), ".4g") for k in TRUTH_KEYS}
