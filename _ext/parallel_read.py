@@ -167,6 +167,25 @@ def _longest_first(app, env, docnames: list[str]) -> None:
     docnames.sort(key=cost, reverse=True)
 
 
+def freeze_before_forks(app, env, docnames) -> None:
+    """Before the reading processes are forked: the main process's objects (Sphinx, its
+    extensions, the environment) into the garbage collector's permanent generation, Python's
+    recipe for fork without exec -- a reading process's collections then neither scan them nor
+    copy their memory pages (measured: the reading processes' CPU 3.2-3.3 -> 2.5-2.6 s a
+    build). Collected first, so only live objects are frozen; undone when the build ends."""
+    import gc
+
+    if app.parallel > 1:
+        gc.collect()
+        gc.freeze()
+
+
+def unfreeze(app, exception) -> None:
+    import gc
+
+    gc.unfreeze()
+
+
 def _children_cpu_s() -> float:
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     forked = sys.modules.get("fork_kernels")  # kernels forked by its zygote: not our children
@@ -229,8 +248,10 @@ def setup(app):
     app.add_config_value("book_read_jobs", 0, "env", types=[int])
     app.connect("config-inited", _set_jobs)
     app.connect("env-before-read-docs", _longest_first)
+    app.connect("env-before-read-docs", freeze_before_forks, priority=900)
     app.connect("source-read", _start_cpu)
     app.connect("doctree-read", _record_cpu)
     app.connect("build-finished", _save_times)
+    app.connect("build-finished", unfreeze)
     sphinx.builders.make_chunks = _one_page_per_chunk
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -211,3 +211,28 @@ def test_a_first_build_orders_chapters_by_the_latest_measured_cold_build(tmp_pat
     # the book's own file names chapters that exist
     book = parallel_read.measured_cold_times(ROOT / parallel_read.BENCHMARK_RESULTS)
     assert book and all((ROOT / f"{name}.md").is_file() for name in book)
+
+
+def test_the_main_process_freezes_its_objects_before_forking_readers_and_only_then():
+    import gc
+
+    sys.path.insert(0, str(ROOT / "_ext"))
+    try:
+        import parallel_read
+    finally:
+        sys.path.pop(0)
+
+    class App:
+        parallel = 1
+
+    app = App()
+    assert gc.get_freeze_count() == 0
+    parallel_read.freeze_before_forks(app, None, [])  # serial reading: nothing forked
+    assert gc.get_freeze_count() == 0
+    app.parallel = 2
+    try:
+        parallel_read.freeze_before_forks(app, None, [])
+        assert gc.get_freeze_count() > 0
+    finally:
+        parallel_read.unfreeze(app, None)
+    assert gc.get_freeze_count() == 0
