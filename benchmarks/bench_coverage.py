@@ -18,6 +18,14 @@ error against the spread of the estimates, and the median persistence of the day
 The campaigns are the generator's day-level version (``synthetic.simulate_days``: the same days,
 RH, friction and passes as the pass-by-pass campaign, counts drawn per day), seeds 0, 1, ...
 (site k from k N). Deterministic: the same arguments give the same table.
+
+``--pooled`` runs instead the study of the POOLED fit's beta (:func:`squeal.coverage.
+pooled_interval_study`: N synthetic networks of the same three site designs, each fitted by
+:func:`squeal.pooled.fit_pooled` with the block, month and days intervals, scored against
+:func:`squeal.recovery.pooled_closed_form_target`; :func:`squeal.coverage.pooled_coverage_table`):
+
+    .venv/bin/python benchmarks/bench_coverage.py --pooled --campaigns 2000 \
+        --results benchmarks/results/coverage_pooled.csv
 """
 
 from __future__ import annotations
@@ -50,9 +58,13 @@ def main(argv=None) -> int:
     p.add_argument("--fixed-blocks", type=int, nargs="*", default=[30, 61, 91, 182],
                    metavar="DAYS", help="also jackknives of these fixed block lengths "
                    "(the diagnosis; interval fixed<DAYS>)")
+    p.add_argument("--pooled", action="store_true",
+                   help="the pooled fit's beta instead (campaigns = networks)")
     p.add_argument("--results", type=Path, help="write the coverage table as CSV")
     args = p.parse_args(argv)
     start = time.perf_counter()
+    if args.pooled:
+        return _pooled(args, start)
     jobs = [(k, site, design, n_days, args.campaigns, args.seed, tuple(args.fixed_blocks))
             for k, (site, (design, n_days)) in enumerate(
                 coverage.site_designs(args.sites, 0, args.years).items())]
@@ -73,6 +85,20 @@ def main(argv=None) -> int:
     if args.results:
         args.results.parent.mkdir(parents=True, exist_ok=True)
         table.assign(years=args.years).round(5).to_csv(args.results, lineterminator="\n")
+    return 0
+
+
+def _pooled(args, start) -> int:
+    study = coverage.pooled_interval_study(args.campaigns, args.sites, 0, args.years, args.seed)
+    table = coverage.pooled_coverage_table(study)
+    seconds = time.perf_counter() - start
+    with pd.option_context("display.width", 200, "display.max_columns", 30):
+        print(table.round(4).to_string())
+    print(f"\n{len(study)} pooled fits in {seconds:.0f} s", file=sys.stderr)
+    if args.results:
+        args.results.parent.mkdir(parents=True, exist_ok=True)
+        table.assign(years=args.years, n_sites=args.sites).round(5).to_csv(
+            args.results, lineterminator="\n")
     return 0
 
 

@@ -4,9 +4,11 @@ import math
 
 import numpy as np
 import pytest
+import pandas as pd
 from scipy import stats
 
-from squeal import coverage, fitting, jackknife, models, network, significance, synthetic
+from squeal import (coverage, fitting, jackknife, models, network, recovery, significance,
+                    synthetic)
 from squeal.errors import SquealError
 
 
@@ -190,3 +192,70 @@ def test_committed_study_supports_the_default_interval():
             assert abs(block[f"{what} [%]"] - 95.0) < 3 * block[f"{what} ± [%]"]
         assert month["β [%]"] < 95.0 - 3 * month["β ± [%]"]
         assert block["ellipse [%]"] < block["joint region [%]"]
+
+
+@pytest.fixture(scope="module")
+def small_network():
+    from squeal import network
+
+    sim = network.simulate_network_days(n_sites=3, seed=0, years=1)
+    designs = {s: d for s, _, d in network.network_sites(3, 0)}
+    kappa = {s: float(models.speed_ratio_kappa(d.mean_speed_kmh, d.sd_speed_kmh))
+             for s, d in designs.items()}
+    return {s: v["days"] for s, v in sim.items()}, kappa
+
+
+def test_pooled_interval_kinds(small_network):
+    from squeal import pooled
+
+    frames, kappa = small_network
+    fits = {iv: pooled.fit_pooled(frames, kappa, interval=iv) for iv in pooled.INTERVALS}
+    assert pooled.fit_pooled(frames, kappa).interval == pooled.INTERVALS[0] == "block"
+    assert len({f.beta for f in fits.values()}) == 1  # one estimate, three intervals
+    month, block, days = fits["month"], fits["block"], fits["days"]
+    assert (month.interval, month.n_blocks, month.block_days) == ("month", 12, 0)
+    assert month.interval_df == 11 and month.n_months == 12
+    assert days.interval == "days" and days.n_blocks == 0 and math.isnan(days.interval_df)
+    # the block: choose_block_days on each calendar day's sum of the sites' Pearson residuals
+    parts = []
+    for k, s in enumerate(block.sites):
+        d = frames[s].loc[frames[s]["n_passes"] > 0]
+        mu = models.friction_from_humidity(d["rh_percent"], block.mu_intercept,
+                                           block.mu_slope_per_rh_percent)
+        p = stats.norm.cdf(math.sqrt(2) * (block.alpha[s] + block.beta * mu - kappa[s]))
+        parts.append(pd.DataFrame({"date": pd.to_datetime(d["date"]), "r": (
+            jackknife.pearson_residuals(d["n_passes"], d["n_squeal"], p))}))
+    per_day = pd.concat(parts).groupby("date")["r"].sum()
+    offsets = ((per_day.index - per_day.index.min()) // pd.Timedelta(days=1)).to_numpy()
+    choice = jackknife.choose_block_days(offsets, per_day.to_numpy())
+    assert block.block_days == choice.block_days > 1
+    assert block.n_blocks == len(np.unique(offsets // choice.block_days))
+    assert block.interval_df == block.n_blocks - 1
+    assert f"{block.n_blocks} blocks of {block.block_days} days" in block.se_method
+    q = stats.t.ppf(0.975, block.n_blocks - 1)
+    se = math.sqrt(block.covariance[-1, -1])
+    assert block.beta_ci == pytest.approx((block.beta - q * se, block.beta + q * se))
+    d = block.as_dict()
+    assert (d["interval"], d["n_blocks"], d["block_days"], d["interval_df"]) == (
+        "block", block.n_blocks, block.block_days, block.n_blocks - 1)
+    with pytest.raises(SquealError, match="interval must be one of"):
+        pooled.fit_pooled(frames, kappa, interval="bootstrap")
+
+
+def test_pooled_interval_study_scores_against_the_pooled_target():
+    from squeal import network, pooled
+
+    study = coverage.pooled_interval_study(3, years=1.0, seed=5)
+    assert len(study) == 3 * len(pooled.INTERVALS)
+    designs = {s: d for s, _, d in network.network_sites(3, 0)}
+    target, _ = recovery.pooled_closed_form_target(designs, {s: 365 for s in designs})
+    assert (study["target_beta"] == target).all()
+    inside = (study["beta_lo"] <= target) & (target <= study["beta_hi"])
+    assert (inside == study["beta_covers"]).all()
+    table = coverage.pooled_coverage_table(study)
+    p = study.loc[study["interval"] == "block", "beta_covers"].mean()
+    assert table.loc["block", "beta_coverage"] == p
+    assert table.loc["block", "beta_coverage_mc_se"] == pytest.approx(
+        math.sqrt(p * (1 - p) / 3))
+    assert table.loc["month", "groups_median"] == 12
+    assert table.loc["block", "beta_se_median"] > table.loc["days", "beta_se_median"]

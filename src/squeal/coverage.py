@@ -197,3 +197,76 @@ def results_table(table: pd.DataFrame, years: float) -> pd.DataFrame:
         out[f"{label} [%]"] = 100 * pooled[f"{what}_coverage"]
         out[f"{label} ± [%]"] = 100 * pooled[f"{what}_coverage_mc_se"]
     return pd.DataFrame(out)
+
+
+def pooled_interval_study(n_campaigns: int, n_sites: int = 3, network_seed: int = 0,
+                          years: float = 3.0, seed: int = 0, intervals=None) -> pd.DataFrame:
+    """The coverage of the POOLED fit's beta (:func:`squeal.pooled.fit_pooled`, common beta,
+    one alpha per site) on ``n_campaigns`` SYNTHETIC networks of the site designs of
+    :func:`site_designs` (those of ``squeal simulate --sites n_sites``), by each interval kind
+    of :data:`squeal.pooled.INTERVALS`, against the pooled target
+    (:func:`squeal.recovery.pooled_closed_form_target`). Campaign c draws site k's days with
+    :func:`squeal.synthetic.simulate_days` seed ``seed + c n_sites + k``; kappa is eq (15) of
+    each design's speed law (as the target assumes). One row per campaign and interval:
+    ``seed``, ``interval``, ``beta``, ``beta_se``, ``beta_lo``, ``beta_hi``, ``target_beta``,
+    ``beta_covers``, ``groups``, ``block_days``; campaigns an interval cannot fit are left out.
+    """
+    from squeal import pooled
+
+    intervals = intervals or pooled.INTERVALS
+    designs = site_designs(n_sites, network_seed, years)
+    sites = list(designs)
+    kappa = {s: float(models.speed_ratio_kappa(d.mean_speed_kmh, d.sd_speed_kmh))
+             for s, (d, _) in designs.items()}
+    target, _ = recovery.pooled_closed_form_target({s: d for s, (d, _) in designs.items()},
+                                                   {s: n for s, (_, n) in designs.items()},
+                                                   kappa)
+    rows = []
+    for c in range(n_campaigns):
+        first = seed + c * n_sites
+        frames = {s: synthetic.simulate_days(first + k, n, design=d)
+                  for k, (s, (d, n)) in enumerate(designs.items())}
+        for interval in intervals:
+            try:
+                f = pooled.fit_pooled(frames, kappa, interval=interval)
+            except SquealError:
+                continue
+            lo, hi = f.beta_ci or (math.nan, math.nan)
+            rows.append({"seed": first, "interval": f.interval, "beta": f.beta,
+                         "beta_se": math.sqrt(f.covariance[len(sites), len(sites)]),
+                         "beta_lo": lo, "beta_hi": hi, "target_beta": target,
+                         "beta_covers": bool(lo <= target <= hi), "groups": f.n_blocks,
+                         "block_days": f.block_days})
+    return pd.DataFrame(rows)
+
+
+def pooled_coverage_table(study: pd.DataFrame) -> pd.DataFrame:
+    """Score a :func:`pooled_interval_study`: one row per interval kind with ``n_campaigns``,
+    ``beta_coverage`` (a fraction) and its Monte Carlo standard error sqrt(p (1 - p) / N),
+    ``beta_se_median`` against ``beta_sd`` (the spread of the estimates), ``beta_bias`` (mean
+    estimate minus the target), ``groups_median`` and ``block_days_median``."""
+    out = {}
+    for interval, g in study.groupby("interval", sort=False):
+        n = len(g)
+        p = float(g["beta_covers"].mean())
+        out[interval] = {"n_campaigns": n, "beta_coverage": p,
+                         "beta_coverage_mc_se": math.sqrt(p * (1.0 - p) / n),
+                         "beta_se_median": float(g["beta_se"].median()),
+                         "beta_sd": float(g["beta"].std()),
+                         "beta_bias": float((g["beta"] - g["target_beta"]).mean()),
+                         "groups_median": float(g["groups"].median()),
+                         "block_days_median": float(g["block_days"].median())}
+    frame = pd.DataFrame.from_dict(out, orient="index")
+    frame.index.name = "interval"
+    return frame.astype({"n_campaigns": int})
+
+
+#: The committed results of ``benchmarks/bench_coverage.py --pooled``.
+POOLED_RESULTS_CSV = ("benchmarks", "results", "coverage_pooled.csv")
+
+
+def load_pooled_results(path=None) -> pd.DataFrame:
+    """The committed pooled coverage table (:data:`POOLED_RESULTS_CSV`), indexed by interval."""
+    from squeal import paths
+
+    return pd.read_csv(path or paths.ROOT.joinpath(*POOLED_RESULTS_CSV)).set_index("interval")

@@ -12,10 +12,22 @@ day d (eqs 8, 12, 13, 16):
 with mu(H) = mu0 + mu1 H (eq 14) and kappa_s = <V>_s / (sqrt2 sigma_V,s) of the site's used
 passes (eq 15). It is fitted by probit maximum likelihood (a binomial GLM, statsmodels) on the
 daily counts of all sites at once, with a quasi-binomial (Pearson chi^2) scale, as the one-site
-``"mle"`` fit of :mod:`squeal.fitting`. Intervals come from a delete-one-month jackknife over
-the network's calendar months (every site's days of that month left out together, so weather
-shared between sites in a month is allowed for) when there are at least
-:data:`squeal.fitting.MIN_JACKKNIFE_MONTHS` months; else from the GLM covariance.
+``"mle"`` fit of :mod:`squeal.fitting`. Intervals (``interval``) come, when the network spans
+at least :data:`squeal.jackknife.MIN_JACKKNIFE_MONTHS` calendar months, from a delete-one-group
+jackknife whose groups are stretches of the calendar across all sites together (every site's
+days of a group left out together, so weather shared between sites is allowed for), with
+Student's t on groups - 1 degrees of freedom:
+
+- ``"block"`` (the default): blocks of b calendar days, b chosen by
+  :func:`squeal.jackknife.choose_block_days` from the persistence of the network's day
+  residuals -- each calendar day's sum over sites of the Pearson residuals at the pooled fit
+  (the pooled estimate's score is a sum over sites, so this is the day series whose persistence
+  its variance feels; shared weather included);
+- ``"month"``: calendar months;
+- ``"days"``: the GLM covariance (independent days, normal quantile), also the fallback.
+
+Coverage of beta's 95 % intervals on SYNTHETIC three-site networks:
+:func:`squeal.coverage.pooled_interval_study`, ``benchmarks/results/coverage_pooled.csv``.
 
 That the sites share beta is an ASSUMPTION of the pooled model; :func:`fit_pooled` does not test
 it. The per-site fits are the check: compare their betas with the pooled one.
@@ -32,7 +44,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from squeal import fitting, memo, models, probit
+from squeal import jackknife, memo, models, probit
 from squeal.errors import SquealError
 from squeal.models import SQRT2
 from squeal.paper import paper_value
@@ -53,6 +65,11 @@ class PooledFit(Reported):
     kappa : dict
         Site -> kappa_s used (eq 15).
     se_method : str
+    interval : str
+        ``"block"``, ``"month"`` or ``"days"`` (module docstring).
+    n_blocks, block_days : int
+        Groups of the jackknife (blocks or months; 0 for ``"days"``) and the block length
+        [days] (0 unless ``"block"``); ``interval_df`` the t's degrees of freedom.
     n_months : int
     dispersion : float
         Pearson chi^2 / df of the daily counts.
@@ -67,6 +84,9 @@ class PooledFit(Reported):
     kappa: dict
     covariance: np.ndarray
     se_method: str
+    interval: str
+    n_blocks: int
+    block_days: int
     n_months: int
     dispersion: float
     confidence: float
@@ -75,6 +95,12 @@ class PooledFit(Reported):
     n_days: int
     n_passes: int
     n_squeal: int
+
+    @property
+    def interval_df(self) -> float:
+        """Degrees of freedom of the intervals' Student t: jackknife groups - 1 (NaN for the
+        GLM covariance, whose intervals use the normal law)."""
+        return float(self.n_blocks - 1) if self.n_blocks else math.nan
 
     @property
     def beta_ci_width(self) -> float:
@@ -135,6 +161,10 @@ POOLED_FIELDS = (
           get=lambda f: {s: f.alpha_ci[s] for s in f.sites}),
     Field("kappa", "kappa of each site", ".4f", get=lambda f: {s: f.kappa[s] for s in f.sites}),
     Field("se_method", "how the intervals were made"),
+    Field("interval", "interval kind (block, month or days)"),
+    Field("n_blocks", "groups of the jackknife (blocks or months)", "d"),
+    Field("block_days", "block length of the block jackknife", "d", "days"),
+    Field("interval_df", "degrees of freedom of the intervals' t", ".0f"),
     Field("n_months", "calendar months of the jackknife", "d"),
     Field("dispersion", "dispersion of daily counts, Pearson chi^2/df", ".3f"),
     Field("confidence", "interval level", ".2f"),
@@ -148,7 +178,7 @@ POOLED_FIELDS = (
 #: The statistics of the text/HTML report (the coefficient table and notes show the others).
 POOLED_SUMMARY_FIELDS = tuple({f.key: f for f in POOLED_FIELDS}[k] for k in (
     "dispersion", "confidence", "mu_intercept", "mu_slope_per_rh_percent", "n_sites", "n_days",
-    "n_months", "n_passes", "n_squeal"))
+    "n_months", "interval", "n_blocks", "block_days", "interval_df", "n_passes", "n_squeal"))
 PooledFit.FIELDS = POOLED_FIELDS
 
 
@@ -193,13 +223,13 @@ def _glm_fit(data, x, offset, start=None):
     return params, np.asarray(result.cov_params(), float), float(result.scale)
 
 
-def _jackknife(x, n, y, offset, month, theta, iterations: int = 8):
-    """The pooled fit with each calendar month left out in turn, by Fisher scoring from the
-    full-data estimate (:func:`squeal.probit.fisher_scoring`, as :mod:`squeal.fitting` does for one
-    site); None if a refit does not
-    converge or leaves a site without days."""
-    n_months = int(month.max()) + 1
-    keep = month[None, :] != np.arange(n_months)[:, None]  # row g: every day but month g's
+def _jackknife(x, n, y, offset, group, theta, iterations: int = 8):
+    """The pooled fit with each group (calendar month or block) left out in turn, by Fisher
+    scoring from the full-data estimate (:func:`squeal.probit.fisher_scoring`, as
+    :mod:`squeal.fitting` does for one site); None if a refit does not converge or leaves a
+    site without days."""
+    n_groups = int(group.max()) + 1
+    keep = group[None, :] != np.arange(n_groups)[:, None]  # row g: every day but group g's
     site_cols = x[:, :-1] != 0
     if not all(site_cols[k].any(axis=0).all() for k in keep):
         return None
@@ -207,11 +237,29 @@ def _jackknife(x, n, y, offset, month, theta, iterations: int = 8):
     return estimates if last_step < 1e-8 else None
 
 
+def network_block(data: pd.DataFrame, x, offset, params) -> jackknife.BlockChoice:
+    """The block of the pooled block jackknife (module docstring): chosen by
+    :func:`squeal.jackknife.choose_block_days` from each calendar day's sum over sites of the
+    Pearson residuals at the pooled fit ``params``."""
+    from scipy.special import ndtr
+
+    p = ndtr(x @ params + offset)
+    r = jackknife.pearson_residuals(data["n"], data["y"], p)
+    offsets = jackknife.day_offsets(data)
+    day_sum = np.bincount(offsets, weights=r)
+    seen = np.bincount(offsets) > 0
+    return jackknife.choose_block_days(np.flatnonzero(seen), day_sum[seen])
+
+
+#: Interval kinds of :func:`fit_pooled` (module docstring); the first is the default.
+INTERVALS = ("block", "month", "days")
+
+
 @memo.memoize
 def fit_pooled(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float],
                mu_intercept: float = paper_value("mu_intercept"),
                mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-               confidence: float = 0.95) -> PooledFit:
+               confidence: float = 0.95, interval: str = "block") -> PooledFit:
     """Fit the pooled model (module docstring) to per-site day tables.
 
     Parameters
@@ -220,28 +268,39 @@ def fit_pooled(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float],
         ``date``, ``n_passes``, ``n_squeal``, ``rh_percent`` of each site.
     kappa : mapping site -> float
         kappa_s of eq (15) from each site's used passes.
+    interval : {"block", "month", "days"}
+        How the intervals are made (module docstring).
     """
+    if interval not in INTERVALS:
+        raise SquealError(f"interval must be one of {', '.join(INTERVALS)}, got {interval!r}")
     if len(frames) < 1:
         raise SquealError("the pooled fit needs at least one site")
     sites, data, x, offset = _design(frames, kappa, mu_intercept, mu_slope_per_rh_percent)
     if data["y"].sum() == 0 or (data["y"] == data["n"]).all():
         raise SquealError("the pooled fit needs days with and without squeal")
     params, cov, scale = _glm_fit(data, x, offset)
-    month = fitting.calendar_month_index(data)
+    month = jackknife.calendar_month_index(data)
     n_months = int(month.max()) + 1
-    if n_months >= fitting.MIN_JACKKNIFE_MONTHS:
-        estimates = _jackknife(x, data["n"].to_numpy(), data["y"].to_numpy(), offset, month,
-                               params)
-        if estimates is not None:
-            centred = estimates - estimates.mean(axis=0)
-            cov = (n_months - 1) / n_months * centred.T @ centred
-            quantile = float(stats.t.ppf(0.5 + confidence / 2.0, n_months - 1))
-            se_method = f"delete-one-month jackknife over {n_months} calendar months"
+    group, block, kind = None, None, "days"
+    if interval != "days" and n_months >= jackknife.MIN_JACKKNIFE_MONTHS:
+        if interval == "month":
+            group, kind = month, "month"
         else:
-            n_months = 0
+            block = network_block(data, x, offset, params)
+            group = jackknife.block_index(jackknife.day_offsets(data), block.block_days)
+            kind = "block"
+        estimates = _jackknife(x, data["n"].to_numpy(), data["y"].to_numpy(), offset, group,
+                               params)
+        if estimates is None:
+            group, block, kind = None, None, "days"
+    n_groups = 0
+    if group is not None:
+        n_groups = len(estimates)
+        cov = jackknife.covariance(estimates)
+        quantile = float(stats.t.ppf(0.5 + confidence / 2.0, n_groups - 1))
+        se_method = jackknife.describe(n_groups, n_months, block)
     else:
         n_months = 0
-    if n_months == 0:
         quantile = float(stats.norm.ppf(0.5 + confidence / 2.0))
         se_method = "GLM covariance (independent days)"
 
@@ -257,6 +316,7 @@ def fit_pooled(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float],
         alpha_ci={s: interval(k) for k, s in enumerate(sites)},
         beta=float(params[-1]), beta_ci=interval(len(sites)),
         kappa={s: float(kappa[s]) for s in sites}, covariance=cov, se_method=se_method,
+        interval=kind, n_blocks=n_groups, block_days=0 if block is None else block.block_days,
         n_months=n_months, dispersion=scale, confidence=float(confidence),
         mu_intercept=float(mu_intercept), mu_slope_per_rh_percent=float(mu_slope_per_rh_percent),
         n_days=len(data), n_passes=int(data["n"].sum()), n_squeal=int(data["y"].sum()))
