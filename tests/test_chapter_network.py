@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from chapter_runner import run_chapter
 
-from squeal import fitting, network, paths, pooled, recovery
+from squeal import coverage, fitting, network, paths, pooled, recovery
 
 SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1}
 
@@ -58,6 +58,16 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert math.isclose(glued["width_ratio"], np.median(widths) / pool.beta_ci_width,
                         rel_tol=1e-9)
     assert pool.n_months == glued["pooled_n_months"] == 12
+    assert (pool.interval, pool.n_blocks, pool.block_days) == (
+        "block", glued["pooled_n_blocks"], glued["pooled_block_days"])
+    month = pooled.fit_pooled({s: v["days"] for s, v in sim.items()}, kappa, interval="month")
+    assert math.isclose(glued["beta_pooled_month_width"], month.beta_ci_width, rel_tol=1e-9)
+    cov_pooled = coverage.load_pooled_results()
+    for kind in pooled.INTERVALS:
+        assert glued[f"cov_pooled_{kind}"] == 100 * cov_pooled.loc[kind, "beta_coverage"]
+    # what the prose says: blocks cover at 95 % within Monte Carlo error, months and days less
+    assert abs(glued["cov_pooled_block"] - 95.0) < 3 * glued["cov_pooled_mc_se"]
+    assert glued["cov_pooled_days"] < glued["cov_pooled_month"] < glued["cov_pooled_block"]
     assert -1 <= glued["corr_median"] <= 1
     common = network.simulate_network_days(
         n_sites=3, seed=0, years=1, network=network.NetworkDesign(beta_rel_halfwidth=0.0))

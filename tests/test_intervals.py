@@ -3,12 +3,11 @@
 import math
 
 import numpy as np
-import pytest
 import pandas as pd
+import pytest
 from scipy import stats
 
-from squeal import (coverage, fitting, jackknife, models, network, recovery, significance,
-                    synthetic)
+from squeal import coverage, fitting, jackknife, models, network, recovery, significance, synthetic
 from squeal.errors import SquealError
 
 
@@ -218,7 +217,7 @@ def test_pooled_interval_kinds(small_network):
     assert days.interval == "days" and days.n_blocks == 0 and math.isnan(days.interval_df)
     # the block: choose_block_days on each calendar day's sum of the sites' Pearson residuals
     parts = []
-    for k, s in enumerate(block.sites):
+    for s in block.sites:
         d = frames[s].loc[frames[s]["n_passes"] > 0]
         mu = models.friction_from_humidity(d["rh_percent"], block.mu_intercept,
                                            block.mu_slope_per_rh_percent)
@@ -259,3 +258,17 @@ def test_pooled_interval_study_scores_against_the_pooled_target():
         math.sqrt(p * (1 - p) / 3))
     assert table.loc["month", "groups_median"] == 12
     assert table.loc["block", "beta_se_median"] > table.loc["days", "beta_se_median"]
+
+
+def test_committed_pooled_study_supports_the_default_interval():
+    """What the docs say of benchmarks/results/coverage_pooled.csv: the pooled fit's default
+    block jackknife covers the pooled beta's target within 3 Monte Carlo standard errors of
+    95 %, the month jackknife and independent days less."""
+    from squeal import pooled
+
+    table = coverage.load_pooled_results()
+    assert list(table.index) == list(pooled.INTERVALS)
+    block, month, days = (table.loc[k] for k in ("block", "month", "days"))
+    assert abs(block["beta_coverage"] - 0.95) < 3 * block["beta_coverage_mc_se"]
+    assert days["beta_coverage"] < month["beta_coverage"] < block["beta_coverage"]
+    assert (table["n_sites"] == 3).all() and (table["years"] == 3.0).all()

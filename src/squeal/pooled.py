@@ -26,8 +26,11 @@ Student's t on groups - 1 degrees of freedom:
 - ``"month"``: calendar months;
 - ``"days"``: the GLM covariance (independent days, normal quantile), also the fallback.
 
-Coverage of beta's 95 % intervals on SYNTHETIC three-site networks:
-:func:`squeal.coverage.pooled_interval_study`, ``benchmarks/results/coverage_pooled.csv``.
+Coverage of beta's 95 % intervals of the pooled target
+(:func:`squeal.recovery.pooled_closed_form_target`) over 2000 SYNTHETIC three-year networks of
+the site designs of ``squeal simulate --sites 3`` (:func:`squeal.coverage.pooled_interval_study`,
+``benchmarks/results/coverage_pooled.csv``): block 95.0 %, month 93.1 %, days 67.8 % (Monte
+Carlo standard errors 0.5, 0.6, 1.0; median block 129 days, 9 blocks).
 
 That the sites share beta is an ASSUMPTION of the pooled model; :func:`fit_pooled` does not test
 it. The per-site fits are the check: compare their betas with the pooled one.
