@@ -65,6 +65,8 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     cov_pooled = coverage.load_pooled_results()
     for kind in pooled.INTERVALS:
         assert glued[f"cov_pooled_{kind}"] == 100 * cov_pooled.loc[kind, "beta_coverage"]
+    assert glued["cov_pooled_years"] == cov_pooled.loc["block", "years"]
+    assert glued["cov_pooled_sites"] == cov_pooled.loc["block", "n_sites"] == 3
     # what the prose says: blocks cover at 95 % within Monte Carlo error, months and days less
     assert abs(glued["cov_pooled_block"] - 95.0) < 3 * glued["cov_pooled_mc_se"]
     assert glued["cov_pooled_days"] < glued["cov_pooled_month"] < glued["cov_pooled_block"]
