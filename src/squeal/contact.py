@@ -178,7 +178,12 @@ def saturation_ratio(u):
     >>> float(saturation_ratio(3.0)), float(saturation_ratio(6.0))
     (1.0, 1.0)
     """
-    clipped = np.minimum(np.asarray(u, dtype=float), SATURATION_U)
+    return _cubic(np.minimum(np.asarray(u, dtype=float), SATURATION_U))
+
+
+def _cubic(clipped):
+    """g(u) of :func:`saturation_ratio` for u already clipped to [0, 3] (no array conversion:
+    also the inner step of :func:`lateral_creep_force_function`)."""
     return 1.0 - (1.0 - clipped / SATURATION_U) ** 3
 
 
@@ -205,7 +210,12 @@ def polach_friction_ratio(
     >>> float(polach_friction_ratio(0.0))
     1.0
     """
-    w = np.asarray(slip_velocity_m_s, dtype=float)
+    return _polach(np.asarray(slip_velocity_m_s, dtype=float), polach_a, polach_b_s_per_m)
+
+
+def _polach(w, polach_a, polach_b_s_per_m):
+    """(1 - A) exp(-B w) + A of :func:`polach_friction_ratio` for an array ``w`` (no array
+    conversion: also the inner step of :func:`lateral_creep_force_function`)."""
     return (1.0 - polach_a) * np.exp(-polach_b_s_per_m * w) + polach_a
 
 
@@ -321,11 +331,12 @@ def lateral_creep_force_function(
 ):
     """Q_y(xi) = mu N f(xi) of eq (4) at fixed mu, N, V and C, as a function of xi alone [N].
 
-    The terms that do not depend on xi (the initial slope C / (mu N), mu N, 1 - A) are
-    computed once; each call then does :func:`lateral_creep_force_n`'s arithmetic on xi in
-    the same order, so its result is bit for bit that function's (tested), with a third of
-    the numpy calls. For the right-hand side of an integrator, which calls it thousands of
-    times per run (:mod:`squeal.nonlinear`). Arguments as for :func:`creep_force_ratio`.
+    The terms that do not depend on xi (the initial slope C / (mu N), mu N) are computed
+    once; each call then does :func:`lateral_creep_force_n`'s arithmetic on xi in the same
+    order, through the same cores of the Polach ratio and the cubic (``_polach``, ``_cubic``),
+    so its result is bit for bit that function's (tested), with a third of the numpy calls.
+    For the right-hand side of an integrator, which calls it thousands of times per run
+    (:mod:`squeal.nonlinear`). Arguments as for :func:`creep_force_ratio`.
 
     >>> force = lateral_creep_force_function(0.5, 100e3, 10.0)
     >>> bool(force(0.02) == lateral_creep_force_n(0.02, 0.5, 100e3, 10.0))
@@ -336,13 +347,12 @@ def lateral_creep_force_function(
     speed = np.asarray(speed_m_s, dtype=float)
     initial_slope = _creep_coefficient(creep_coefficient_n, load) / (mu * load)
     limit_n = mu * load
-    falling, rate = 1.0 - polach_a, -polach_b_s_per_m
 
     def force(creep):
         xi = np.asarray(creep, dtype=float)
         magnitude = np.abs(xi)
-        polach = falling * np.exp(rate * (speed * magnitude)) + polach_a  # polach_friction_ratio
+        polach = _polach(speed * magnitude, polach_a, polach_b_s_per_m)
         clipped = np.minimum(initial_slope * magnitude, SATURATION_U)  # saturation_ratio's u
-        return limit_n * (np.sign(xi) * polach * (1.0 - (1.0 - clipped / SATURATION_U) ** 3))
+        return limit_n * (np.sign(xi) * polach * _cubic(clipped))
 
     return force
