@@ -21,7 +21,8 @@ from squeal.paths import ROOT
 
 JB = Path(sys.executable).with_name("jupyter-book")
 
-NOTEBOOK = """---
+#: The MyST front matter and title of every test chapter.
+FRONT_MATTER = """---
 jupytext:
   text_representation:
     format_name: myst
@@ -31,7 +32,9 @@ kernelspec:
   name: python3
 ---
 # A chapter
+"""
 
+NOTEBOOK = FRONT_MATTER + """
 ```{{code-cell}} ipython3
 import os
 import sys
@@ -128,17 +131,7 @@ def test_chapters_are_ordered_by_the_longest_of_their_recent_times():
 
 
 #: A chapter whose outputs are all deterministic: glued numbers, a table, a figure.
-DETERMINISTIC = """---
-jupytext:
-  text_representation:
-    format_name: myst
-kernelspec:
-  display_name: Python 3
-  language: python
-  name: python3
----
-# A chapter
-
+DETERMINISTIC = FRONT_MATTER + """
 ```{{code-cell}} ipython3
 import matplotlib.pyplot as plt
 import numpy as np
