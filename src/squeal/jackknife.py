@@ -46,6 +46,17 @@ from scipy.special import ndtr
 from squeal import models, probit
 from squeal.errors import SquealError
 from squeal.models import SQRT2
+from squeal.results import Field
+
+#: How a fit's intervals were made, in the result field lists of the site fit
+#: (:data:`squeal.fitting.FIT_FIELDS`) and the pooled fit (:data:`squeal.pooled.POOLED_FIELDS`).
+INTERVAL_FIELDS = (
+    Field("se_method", "how the intervals were made"),
+    Field("interval", "interval kind (block, month or days)"),
+    Field("n_blocks", "groups of the jackknife (blocks or months)", "d"),
+    Field("block_days", "block length of the block jackknife", "d", "days"),
+    Field("interval_df", "degrees of freedom of the intervals' t", ".0f"),
+)
 
 #: Fewest calendar months for which the intervals come from a delete-one-month jackknife.
 MIN_JACKKNIFE_MONTHS = 6
