@@ -81,7 +81,7 @@ ADDRESS_ENV = "SQUEAL_KERNEL_ZYGOTE"
 #: settings, environment, paths, signals -- is that of a kernel started the usual way.
 PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "numpy", "pyarrow", "pyarrow.parquet",
            "pyarrow.compute", "pyarrow.csv", "scipy.special", "scipy.stats", "scipy.optimize",
-           "scipy.integrate", "scipy.signal", "matplotlib", "matplotlib.pyplot",
+           "scipy.integrate", "matplotlib", "matplotlib.pyplot",
            "myst_nb.ext.glue", "jinja2")
 #: The environment variables only the build needs; a kernel's environment is as without them.
 BUILD_ONLY_ENV = (ADDRESS_ENV,)

@@ -137,7 +137,7 @@ def test_without_the_zygote_kernels_start_the_usual_way(monkeypatch):
 #: settings of the preloaded libraries, the process's environment, paths, signals, ...).
 STATE = r"""
 import gc, json, locale, os, signal, sys, threading, warnings
-import jinja2, matplotlib, numpy, pandas, pyarrow, scipy.signal, scipy.stats
+import jinja2, matplotlib, numpy, pandas, pyarrow, scipy.stats
 import matplotlib.pyplot as plt
 from myst_nb import glue
 

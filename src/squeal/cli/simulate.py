@@ -53,6 +53,6 @@ def run_simulate(args) -> int:
         raise SquealError(f"{args.out}: cannot write: {err.strerror or err}") from None
     for path in paths.values():
         print(path)
-    print(f"{len(campaign.passes)} synthetic axle passes over {len(campaign.weather)} days",
+    print(f"{len(campaign.passes):,} synthetic axle passes over {len(campaign.weather):,} days",
           file=sys.stderr)
     return 0

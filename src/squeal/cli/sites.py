@@ -120,5 +120,5 @@ def run_simulate_network(args) -> int:
     for path in paths.values():
         print(path)
     truth = network.read_truth(paths["truth"])
-    print(f"{truth['n_passes']} synthetic axle passes at {args.sites} sites", file=sys.stderr)
+    print(f"{truth['n_passes']:,} synthetic axle passes at {args.sites:,} sites", file=sys.stderr)
     return 0
