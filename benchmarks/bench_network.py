@@ -15,7 +15,9 @@ Goal (issue 14) at 10^8 rows: the engine within 2x the bare SQL's time and withi
 
 The 10^9-row network (``--rows 1e9``) is not simulated afresh: it is ten copies of the 10^8-row
 network under new site ids, made of hard links (same bytes on disk, ten times the rows to
-read). The machine is shared with other jobs: timings are noisy; one run per size.
+read; after the first copy they come from the page cache). The machine is shared with other
+jobs: timings are noisy; one run per size, each row with the commit measured and the one-minute
+load average before and after it (``load_before``, ``load_after``).
 
     .venv/bin/python benchmarks/bench_network.py --rows 1e7 1e8 [--dask] \
         [--results benchmarks/results/network.csv]
@@ -130,6 +132,8 @@ def main(argv=None) -> int:
     parser.add_argument("--results", type=Path, help="write the measurements here (CSV)")
     args = parser.parse_args(argv)
 
+    commit = subprocess.run(["git", "-C", str(paths.ROOT), "rev-parse", "--short=7", "HEAD"],
+                            capture_output=True, text=True).stdout.strip() or "unknown"
     records = []
     for rows in args.rows:
         root = network_of(rows, args.data)
@@ -148,11 +152,14 @@ def main(argv=None) -> int:
             runs.append(("squeal days --engine dask --workers 2",
                          [str(BIN / "squeal"), *common, "--engine", "dask", "--workers", "2"]))
         for name, cmd in runs:
+            load = os.getloadavg()[0]
             seconds, peak_mb = measure(cmd)
             records.append({"rows": n, "sites": len(network.read_sites(root / "sites.csv")),
                             "files": files, "pipeline": name, "seconds": round(seconds, 2),
                             "peak_mb": round(peak_mb), "cpus": os.cpu_count(),
-                            "machine": platform.machine()})
+                            "machine": platform.machine(), "commit": commit,
+                            "load_before": round(load, 2),
+                            "load_after": round(os.getloadavg()[0], 2)})
             print(f"{n:>13,d} rows {files:>5d} files  {name:<40} {seconds:8.2f} s "
                   f"{peak_mb:8.0f} MB", flush=True)
         by = {r["pipeline"]: r for r in records if r["rows"] == n}
