@@ -281,6 +281,17 @@ def _rail_humidity(request):
         station, "Australia/Adelaide", railtemperature.RailTemperatureAssumption(15.0, 2.0), fit)
 
 
+def _exact_check(request):
+    from squeal import exact_check
+
+    rows = [{"seed": k, "site": site, "method": "mle", "target_alpha": 1.2, "target_beta": -1.2,
+             "alpha": 1.2, "beta": -1.2 + 0.1 * k, "alpha_se": 0.05, "beta_se": 0.1,
+             "alpha_covers": True, "beta_covers": k != 2, "joint_covers": k != 2, "error": ""}
+            for k in range(3) for site in ("S01", "S02")]
+    pooled = pd.DataFrame({"seed": range(3), "method": "mle", "beta_covers": True})
+    return exact_check.exact_check_summary(pd.DataFrame(rows), pooled)
+
+
 def _network_fit(request):
     from squeal import network_analysis
 
@@ -304,6 +315,7 @@ BUILDERS = {
     "NetworkFit": _network_fit,
     "PooledFit": lambda r: _network_fit(r).pooled,
     "SiteFit": lambda r: next(iter(_network_fit(r).site_fits.values())),
+    "ExactCheck": _exact_check,
     "DayTable": lambda r: next(iter(r.getfixturevalue("small_network").sites.values())),
 }
 
