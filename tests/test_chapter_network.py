@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from chapter_runner import run_chapter
 
-from squeal import coverage, fitting, network, paths, pooled, recovery
+from squeal import coverage, fitting, jackknife, network, paths, pooled, recovery, synthetic
 
 SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1}
 
@@ -89,6 +89,13 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     betas = [v["truth"]["beta"] for v in sim.values()]
     assert glued["beta_truth_min"] == min(betas) and glued["beta_truth_max"] == max(betas)
     assert "Figure" in glued["fig_network_forest"]
+    assert glued["forest_synthetic_marks"] == 4  # both panels say SYNTHETIC, twice each
+    # the levels and rules the prose states are the code's
+    assert glued["ci_level"] == 100 * fitting.CONFIDENCE == 100 * pool.confidence
+    assert glued["block_share_rule"] == 100 * jackknife.BLOCK_VARIANCE_SHARE
+    assert glued["min_blocks"] == jackknife.MIN_BLOCKS
+    assert glued["joint_level"] == math.sqrt(fitting.CONFIDENCE)
+    assert glued["contamination_ar1"] == synthetic.CampaignDesign().contamination_ar1
 
 
 @pytest.mark.chapter
@@ -99,6 +106,11 @@ def test_benchmark_numbers_are_the_committed_results(glued):
                         at.loc["squeal days --engine duckdb", "seconds"]
                         / at.loc["bare DuckDB SQL", "seconds"])
     assert glued["bench_peak_1e8"] == at.loc["squeal days --engine duckdb", "peak_mb"]
+    small = bench[bench["rows"] == bench["rows"].min()].set_index("pipeline")
+    assert glued["bench_rows_1e7"] == small["rows"].iloc[0]
+    assert math.isclose(glued["bench_ratio_1e7"], small.loc["squeal days --engine duckdb",
+                                                            "seconds"]
+                        / small.loc["bare DuckDB SQL", "seconds"])
     # the prose's "N sites in Z zones" on a machine of C cores: the generated networks' (the
     # largest run copies one under new ids), zones by the generator's rule, site k in zone
     # k mod (number of zones)

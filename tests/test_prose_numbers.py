@@ -120,3 +120,48 @@ def test_how_to_reproduce_states_the_browser_checks_limits():
     text = " ".join((CHAPTERS / "how-to-reproduce.md").read_text().split())
     assert f"at a {WIDE_VIEWPORT['width']} px window" in text
     assert f"below {MIN_TEXT_PX:g} CSS px" in text
+
+
+# --- confidence levels ------------------------------------------------------------------------
+
+#: A level typed in prose ("95 %", "90 %", "99 %"), with the word after it.
+LEVEL = re.compile(r"\b(?:90|95|99)(?:\.\d+)?\s?%(?:\s+\w+)?")
+
+#: Levels that may be typed, each with why: (chapter, phrase as it stands).
+ALLOWED_LEVELS = {
+    ("reproduction", "95 % confidence"): "the paper's conclusion, quoted",
+    ("reproduction", "95 % intervals"): "what the paper's Figure 7 shows, as the paper says",
+    ("reproduction", "95 %"): "the paper's own intervals ('how its 95 % intervals were made')",
+    ("field-fit", "95 % range"): "the quantiles drawn in a figure (5-95 %), not an interval level",
+}
+
+
+def typed_levels(name: str, folder=CHAPTERS) -> list[tuple[int, str]]:
+    """(line, phrase) of each confidence level typed in the prose of chapter ``name``."""
+    text = (folder / f"{name}.md").read_text()
+    return [(number, m.group(0)) for number, line in prose_lines(text)
+            for m in LEVEL.finditer(line)]
+
+
+@pytest.mark.parametrize("name", CHAPTER_NAMES)
+def test_no_typed_confidence_levels_in_the_prose(name):
+    """The intervals' level is glued from ``squeal.jackknife.CONFIDENCE`` (the fits' default),
+    so the prose cannot drift from the computation."""
+    typed = [(number, phrase) for number, phrase in typed_levels(name)
+             if (name, phrase.lower()) not in ALLOWED_LEVELS]
+    assert not typed, f"chapters/{name}.md: confidence levels typed by hand, glue them: {typed}"
+
+
+def test_every_allowed_level_is_still_there():
+    found = {(name, phrase.lower()) for name in CHAPTER_NAMES
+             for _, phrase in typed_levels(name)}
+    assert set(ALLOWED_LEVELS) <= found, set(ALLOWED_LEVELS) - found
+
+
+def test_the_check_finds_typed_levels(tmp_path):
+    (tmp_path / "x.md").write_text(
+        "---\nfront: 95 % intervals\n---\n"
+        "The 95 % interval and a 90% region.\n"
+        "Glued: {glue:text}`ci_level:.0f` % intervals, $\\sqrt{0.95}$, `95 %`.\n"
+        "```{code-cell} ipython3\nlevel = 0.95  # 95 % intervals\n```\n")
+    assert typed_levels("x", tmp_path) == [(4, "95 % interval"), (4, "90% region")]

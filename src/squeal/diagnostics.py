@@ -32,6 +32,7 @@ import pandas as pd
 from scipy import special, stats
 
 from squeal.errors import SquealError
+from squeal.jackknife import CONFIDENCE
 
 #: Fitted parameters of eq (16) (alpha, beta; kappa is measured from the speeds, eq 15).
 N_PARAMS_COMPLEX = 2
@@ -238,7 +239,7 @@ def holdout_score(train_days: pd.DataFrame, test_days: pd.DataFrame, p_test,
 
 
 def calibration_table(days: pd.DataFrame, p_model, n_groups: int = 10,
-                      confidence: float = 0.95) -> pd.DataFrame:
+                      confidence: float = CONFIDENCE) -> pd.DataFrame:
     """Days grouped by predicted P (equal-count groups in order of P): per group the number of
     days, the mean predicted P (pass-weighted), the observed rate sum k / sum n and its
     Wilson interval (binomial, so it is too narrow for overdispersed days).

@@ -67,7 +67,11 @@ from squeal.humiditybins import (  # noqa: F401 (re-exported: steps 1-2 of the m
     humidity_bin_index,
     humidity_bins,
 )
-from squeal.jackknife import MIN_JACKKNIFE_MONTHS, calendar_month_index  # noqa: F401 (re-exported)
+from squeal.jackknife import (  # noqa: F401 (re-exported)
+    CONFIDENCE,
+    MIN_JACKKNIFE_MONTHS,
+    calendar_month_index,
+)
 from squeal.models import SQRT2
 from squeal.paper import paper_value
 from squeal.results import Field, field_values
@@ -489,7 +493,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
                      bin_width_percent: float = 10.0,
                      mu_intercept: float = paper_value("mu_intercept"),
                      mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-                     confidence: float = 0.95, interval: str = DEFAULT_INTERVAL) -> SquealFit:
+                     confidence: float = CONFIDENCE, interval: str = DEFAULT_INTERVAL) -> SquealFit:
     """Fit alpha and beta of eq (16) to a per-day table (see the module docstring).
 
     Parameters

@@ -18,6 +18,7 @@ import pandas as pd
 from scipy import special
 
 from squeal.errors import SquealError
+from squeal.jackknife import CONFIDENCE
 
 #: Columns of the binned table, in order.
 BIN_COLUMNS = ("rh_lo", "rh_hi", "n_days", "rh_mean", "p_mean", "p_sd", "ci_lo", "ci_hi")
@@ -57,7 +58,7 @@ def daily_squeal_fraction(days: pd.DataFrame) -> np.ndarray:
 
 
 def humidity_bins(days: pd.DataFrame, bin_width_percent: float = 10.0,
-                  confidence: float = 0.95) -> pd.DataFrame:
+                  confidence: float = CONFIDENCE) -> pd.DataFrame:
     """Bin the daily squeal fractions by the day's mean relative humidity.
 
     Parameters

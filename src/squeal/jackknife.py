@@ -58,6 +58,9 @@ INTERVAL_FIELDS = (
     Field("interval_df", "degrees of freedom of the intervals' t", ".0f"),
 )
 
+#: Level of every interval and joint region the fits report (site, pooled, bins, diagnostics):
+#: the paper's Figure 7 shows 95 % confidence intervals. The chapters glue it from here.
+CONFIDENCE = 0.95
 #: Fewest calendar months for which the intervals come from a delete-one-month jackknife.
 MIN_JACKKNIFE_MONTHS = 6
 #: Share of the variance a delete-one-block jackknife must keep, R(b) (module docstring).

@@ -41,7 +41,7 @@ INTERVAL_LABELS = {
 }
 
 
-def interval_table(days: pd.DataFrame, kappa: float, confidence: float = 0.95,
+def interval_table(days: pd.DataFrame, kappa: float, confidence: float = fitting.CONFIDENCE,
                    intervals=INTERVALS, **line) -> pd.DataFrame:
     """alpha, beta and their intervals four ways (module docstring) for one per-day table
     (``intervals``: a subset of :data:`INTERVALS`, e.g. to skip the beta-binomial fit).
@@ -100,7 +100,8 @@ def interval_table(days: pd.DataFrame, kappa: float, confidence: float = 0.95,
 @memo.memoize
 def coverage_study(simulate_days: Callable[[int], pd.DataFrame], n_campaigns: int,
                    kappa: float, alpha_true: float, beta_true: float, seed: int = 0,
-                   confidence: float = 0.95, intervals=INTERVALS, **line) -> pd.DataFrame:
+                   confidence: float = fitting.CONFIDENCE, intervals=INTERVALS,
+                   **line) -> pd.DataFrame:
     """:func:`interval_table` on repeated synthetic campaigns; one row per campaign and
     interval (``seed``, ``interval``, the table's columns, ``covers_alpha``, ``covers_beta``)."""
     rows = []

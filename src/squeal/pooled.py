@@ -258,7 +258,7 @@ INTERVALS = ("block", "month", "days")
 def fit_pooled(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float],
                mu_intercept: float = paper_value("mu_intercept"),
                mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-               confidence: float = 0.95, interval: str = "block") -> PooledFit:
+               confidence: float = jackknife.CONFIDENCE, interval: str = "block") -> PooledFit:
     """Fit the pooled model (module docstring) to per-site day tables.
 
     Parameters
