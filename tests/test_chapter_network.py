@@ -11,9 +11,20 @@ import pandas as pd
 import pytest
 from chapter_runner import run_chapter
 
-from squeal import coverage, fitting, jackknife, network, paths, pooled, recovery, synthetic
+from squeal import (
+    coverage,
+    fitting,
+    intervals,
+    jackknife,
+    models,
+    network,
+    paths,
+    pooled,
+    recovery,
+    synthetic,
+)
 
-SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1}
+SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1, "persistence_campaigns": 2}
 
 
 @pytest.fixture(scope="module")
@@ -44,6 +55,7 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     designs = {s: d for s, _, d in network.network_sites(3, 0)}
     targets = {s: recovery.closed_form_target(designs[s], len(v["days"]), "mle")
                for s, v in sim.items()}
+    n_days_of = {s: len(v["days"]) for s, v in sim.items()}
     on_target = sum(f.beta_ci[0] < targets[s][1] < f.beta_ci[1] for s, f in fits.items())
     assert glued["beta_target_inside"] == on_target
     shifts = [targets[s][1] - designs[s].beta for s in sim]
@@ -90,6 +102,33 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert glued["beta_truth_min"] == min(betas) and glued["beta_truth_max"] == max(betas)
     assert "Figure" in glued["fig_network_forest"]
     assert glued["forest_synthetic_marks"] == 4  # both panels say SYNTHETIC, twice each
+    # the generator's mechanisms off in turn: the normal speed law gives back the generating
+    # beta (exactly without friction scatter), so the target's shift is the truncation's
+    normal = recovery.normal_speed_law_probability
+    off = max(abs(recovery.closed_form_target(designs[s], len(v["days"]), "mle",
+                                              probability_per_pass=normal)[1]
+                  - designs[s].beta) for s, v in sim.items())
+    assert math.isclose(glued["normal_law_effect"], off, rel_tol=1e-9)
+    assert glued["normal_law_effect"] < 0.01 < -glued["beta_shift_max"]
+    assert glued["normal_still_effect"] < 1e-9
+    # the alpha-beta correlation is a straight line's at the days' friction
+    mu = {s: models.friction_from_humidity(v["days"]["rh_percent"].to_numpy())
+          for s, v in sim.items()}
+    assert math.isclose(glued["corr_line_median"], float(np.median(
+        [intervals.line_correlation(m) for m in mu.values()])), rel_tol=1e-12)
+    assert abs(glued["corr_line_median"] - glued["corr_median"]) < 0.01
+    assert glued["mu_days_lo"] == min(m.min() for m in mu.values())
+    # the pooled target with the normal speed law is the sites' mean beta (nearly): the
+    # unequal betas are not why the pooled interval misses that mean
+    normal_target, _ = recovery.pooled_closed_form_target(designs, n_days_of, kappa,
+                                                          probability_per_pass=normal)
+    assert math.isclose(glued["beta_pooled_target_normal"], normal_target, rel_tol=1e-9)
+    mean_truth = float(np.mean([designs[s].beta for s in sim]))
+    assert math.isclose(glued["pooled_normal_from_mean"], normal_target - mean_truth,
+                        rel_tol=1e-9)
+    assert math.isclose(glued["pooled_truncation_shift"],
+                        glued["beta_pooled_target"] - normal_target, rel_tol=1e-9)
+    assert glued["pooled_truncation_shift"] < 0  # the truncation steepens beta, as per site
     # the levels and rules the prose states are the code's
     assert glued["ci_level"] == 100 * fitting.CONFIDENCE == 100 * pool.confidence
     assert glued["block_share_rule"] == 100 * jackknife.BLOCK_VARIANCE_SHARE
@@ -146,3 +185,13 @@ def test_coverage_numbers_are_the_committed_study(glued):
     assert math.isclose(glued["cov_share_month"], jackknife.block_variance_share(
         30, glued["cov_c"], glued["cov_phi"]), rel_tol=1e-12)
     assert glued["cov_share_month"] < 0.9 < glued["cov_share_block"]
+    # what R(b) predicts, against the campaigns; the prose: it overstates the shortfall
+    calibration = coverage.calibration_table(results, 3.0)
+    for (m, kind), row in calibration.iterrows():
+        assert glued[f"cal_{m}_{kind}_cov_pred"] == 100 * row["coverage_predicted"]
+        assert glued[f"cal_{m}_{kind}_se"] == row["se_ratio"]
+    assert 0 < glued["cal_month_gap_lo"] <= glued["cal_month_gap_hi"] < 3
+    assert glued["cal_bins_fixed30_cov_pred"] < glued["cal_bins_fixed91_cov_pred"]
+    # whose persistence: without the contamination it (nearly) vanishes
+    assert glued["persist_lag_one_off"] < glued["persist_lag_one_on"] / 5
+    assert glued["persist_month_share_off"] > 0.98 > glued["persist_month_share_on"]

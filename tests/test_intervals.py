@@ -272,3 +272,51 @@ def test_committed_pooled_study_supports_the_default_interval():
     assert abs(block["beta_coverage"] - 0.95) < 3 * block["beta_coverage_mc_se"]
     assert days["beta_coverage"] < month["beta_coverage"] < block["beta_coverage"]
     assert (table["n_sites"] == 3).all() and (table["years"] == 3.0).all()
+
+
+# --- what the network chapter's arguments rest on ---------------------------------------------
+
+def test_line_correlation_is_the_least_squares_correlation():
+    from squeal import intervals
+
+    mu = np.random.default_rng(2).uniform(0.39, 0.55, 400)
+    x = np.column_stack([np.ones_like(mu), mu])
+    cov = np.linalg.inv(x.T @ x)
+    expected = cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1])
+    assert intervals.line_correlation(mu) == pytest.approx(expected, rel=1e-12)
+    # centred points: uncorrelated; points far from zero: nearly collinear
+    assert abs(intervals.line_correlation(mu - mu.mean())) < 1e-12
+    assert intervals.line_correlation(mu) < -0.99
+
+
+def test_block_calibration_follows_the_variance_share():
+    # no persistence: the t interval is exact and the median SE is chi's median
+    share, ratio, cover = jackknife.block_calibration(30, 36, 0.0, 0.9)
+    assert share == 1.0 and cover == pytest.approx(jackknife.CONFIDENCE, abs=1e-12)
+    assert ratio == pytest.approx(math.sqrt(stats.chi2.median(35) / 35))
+    # persistence: months keep less of the variance and cover less; longer blocks more
+    short = jackknife.block_calibration(30, 36, 0.2, 0.885)
+    long = jackknife.block_calibration(130, 9, 0.2, 0.885)
+    assert short[0] < long[0] < 1 and short[2] < long[2] < jackknife.CONFIDENCE
+    # the coverage is the t law's at the shrunk quantile
+    q = stats.t.ppf(0.5 + jackknife.CONFIDENCE / 2, 35)
+    assert short[2] == pytest.approx(2 * stats.t.cdf(q * math.sqrt(short[0]), 35) - 1)
+
+
+def test_calibration_table_scores_the_committed_study():
+    table = coverage.calibration_table(coverage.load_results(), 3.0)
+    assert set(table.index.unique("interval")) == {
+        "block", "month", "fixed30", "fixed61", "fixed91", "fixed182"}
+    results = coverage.load_results().xs(3.0, level="years")
+    s01 = results.loc[("S01", "mle", "block")]
+    one = jackknife.block_calibration(30, results.loc[("S01", "mle", "month"), "groups_median"],
+                                      s01["persistence_c_median"], s01["persistence_phi_median"])
+    # the month row is the mean over sites of each site's prediction; S01's is one of them
+    per_site = [jackknife.block_calibration(
+        30, results.loc[(s, "mle", "month"), "groups_median"],
+        results.loc[(s, "mle", "block"), "persistence_c_median"],
+        results.loc[(s, "mle", "block"), "persistence_phi_median"])[2]
+        for s in results.index.unique("site")]
+    assert float(one[2]) in [float(v) for v in per_site]
+    assert table.loc[("mle", "month"), "coverage_predicted"] == pytest.approx(np.mean(per_site))
+    assert (table["coverage_predicted"] < jackknife.CONFIDENCE).all()

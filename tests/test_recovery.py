@@ -182,3 +182,31 @@ def test_expected_daily_probability_is_computed_once_and_read_only():
     other = recovery.expected_daily_probability(
         recovery.scaled_scatter_design(design, 2.0), 400)
     assert not np.array_equal(other[2], first[2])
+
+
+def test_normal_speed_law_option_turns_the_truncation_off():
+    """The keyword does what the monkeypatched test above does: without friction scatter the
+    target is the generating value; with it, only the scatter's slight flattening remains."""
+    n_days = 1096
+    normal = recovery.normal_speed_law_probability
+    still = dataclasses.replace(SITE_DESIGN, **{f: 0.0 for f in recovery.SCATTER_FIELDS})
+    alpha, beta = recovery.closed_form_target(still, n_days, probability_per_pass=normal)
+    assert (alpha, beta) == (pytest.approx(SITE_DESIGN.alpha, abs=1e-9),
+                             pytest.approx(SITE_DESIGN.beta, abs=1e-9))
+    _, beta_scatter = recovery.closed_form_target(SITE_DESIGN, n_days,
+                                                  probability_per_pass=normal)
+    assert 0 < abs(beta_scatter - SITE_DESIGN.beta) < 0.005
+    # the default is still the generator's truncated law (and its cache is not mixed up)
+    assert recovery.closed_form_target(still, n_days)[1] < SITE_DESIGN.beta - 0.1
+    designs = {"A": still, "B": dataclasses.replace(still, beta=-1.0, alpha=1.0)}
+    pooled, _ = recovery.pooled_closed_form_target(designs, {"A": n_days, "B": n_days},
+                                                   probability_per_pass=normal)
+    assert -1.0 > pooled > SITE_DESIGN.beta  # between the two generating betas
+
+
+def test_residual_persistence_is_the_contaminations():
+    on = recovery.residual_persistence(SITE_DESIGN, 1096, 3)
+    off = recovery.residual_persistence(dataclasses.replace(SITE_DESIGN, contamination_sd=0.0),
+                                        1096, 3)
+    assert on["lag_one"] > 0.1 > 0.05 > off["lag_one"]
+    assert off["month_share"] > 0.98 > 0.9 > on["month_share"]

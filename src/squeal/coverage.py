@@ -270,3 +270,30 @@ def load_pooled_results(path=None) -> pd.DataFrame:
     from squeal import paths
 
     return pd.read_csv(path or paths.ROOT.joinpath(*POOLED_RESULTS_CSV)).set_index("interval")
+
+
+def calibration_table(table: pd.DataFrame, years: float) -> pd.DataFrame:
+    """What R(b) predicts against what the campaigns of ``years`` of a :func:`load_results`
+    table show, for beta's jackknife intervals (calendar months, fixed blocks and the chosen
+    block): one row per (method, interval), the mean over sites of ``R`` (R(b) at each site's
+    median persistence, :func:`squeal.jackknife.block_variance_share`; months taken as 30 days),
+    ``se_ratio_predicted`` and ``coverage_predicted`` (:func:`squeal.jackknife.
+    block_calibration`, on each site's median number of groups), ``se_ratio`` (the median
+    standard error over the spread of the estimates) and ``coverage`` [-]."""
+    rows = {}
+    at = table.xs(years, level="years")
+    for (site, method, interval), row in at.iterrows():
+        if interval == "days":
+            continue
+        block = at.loc[(site, method, "block")]
+        days = 30.0 if interval == "month" else row["block_days_median"]
+        share, ratio, cover = jackknife.block_calibration(
+            days, row["groups_median"], block["persistence_c_median"],
+            block["persistence_phi_median"])
+        rows[(site, method, interval)] = {
+            "R": float(share), "se_ratio_predicted": float(ratio),
+            "se_ratio": row["beta_se_median"] / row["beta_sd"],
+            "coverage_predicted": float(cover), "coverage": row["beta_coverage"]}
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index.names = ["site", "method", "interval"]
+    return frame.groupby(level=["method", "interval"]).mean()

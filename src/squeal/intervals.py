@@ -34,6 +34,21 @@ import numpy as np
 from scipy import stats
 
 
+def line_correlation(mu) -> float:
+    """corr(alpha_hat, beta_hat) of a straight line alpha + beta mu fitted with equal weights
+    at the points ``mu``: -mean(mu) / sqrt(mean(mu)^2 + var(mu)) (var over the points, not
+    n - 1). Near -1 when the points lie in a narrow range far from mu = 0, where alpha is the
+    line's value: why eq (16)'s alpha and beta are nearly collinear (module docstring) [-].
+
+    >>> round(line_correlation([0.40, 0.45, 0.50]), 4)
+    -0.9959
+    >>> abs(line_correlation([-1.0, 1.0]))
+    0.0
+    """
+    x = np.asarray(mu, dtype=float)
+    return float(-x.mean() / math.sqrt(x.mean() ** 2 + x.var()))
+
+
 @dataclass(frozen=True)
 class JointRegion:
     """The joint region of (alpha, beta) (module docstring).

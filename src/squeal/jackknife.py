@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 from scipy.special import ndtr
 
 from squeal import models, probit
@@ -159,6 +160,29 @@ def block_variance_share(block_days, c: float, phi: float):
         return np.ones_like(b) if b.ndim else 1.0
     lost = 2.0 * c * phi * (1.0 - phi**b) / (b * (1.0 - phi) ** 2)
     return 1.0 - lost / (1.0 + 2.0 * c * phi / (1.0 - phi))
+
+
+def block_calibration(block_days, n_groups, c: float, phi: float,
+                      confidence: float = CONFIDENCE) -> tuple:
+    """What R(b) (:func:`block_variance_share`) predicts for a delete-one-block jackknife of
+    ``n_groups`` blocks of ``block_days`` days, under the ASSUMPTION that its variance scatters
+    as R(b) times the true variance times chi^2 on n_groups - 1 degrees of freedom over their
+    number, independently of the estimate: (R(b), the median of its standard error over the
+    true spread, sqrt(R(b) median(chi^2)/df), and the coverage of its t interval at
+    ``confidence``, P(|t_df| <= q sqrt(R(b))), q the interval's t quantile) [-].
+
+    >>> r, ratio, cover = block_calibration(30, 36, 0.2, 0.885)
+    >>> round(float(r), 3), round(float(ratio), 3), round(float(cover), 3)
+    (0.787, 0.879, 0.92)
+    >>> [round(float(x), 3) for x in block_calibration(30, 36, 0.0, 0.885)]
+    [1.0, 0.99, 0.95]
+    """
+    share = block_variance_share(block_days, c, phi)
+    df = np.asarray(n_groups, dtype=float) - 1.0
+    q = stats.t.ppf(0.5 + confidence / 2.0, df)
+    ratio = np.sqrt(share * stats.chi2.median(df) / df)
+    coverage = 1.0 - 2.0 * stats.t.sf(q * np.sqrt(share), df)
+    return share, ratio, coverage
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ import pandas as pd
 from scipy import stats
 from scipy.special import expit, logit
 
-from squeal import fitting, memo, models, probit, results, synthetic
+from squeal import fitting, jackknife, memo, models, probit, results, synthetic
 from squeal.errors import SquealError
 
 #: Day-to-day friction scatter terms of :class:`squeal.synthetic.CampaignDesign`.
@@ -198,6 +198,33 @@ def probit_slope_attenuation(beta: float, scatter_sd: float) -> float:
     return float(1.0 / math.sqrt(1.0 + 2.0 * beta**2 * scatter_sd**2))
 
 
+@memo.memoize
+def residual_persistence(design: synthetic.CampaignDesign, n_days: int, n_campaigns: int,
+                         seed: int = 0, method: str = "mle", month_days: int = 30) -> dict:
+    """The persistence of a fit's day residuals over ``n_campaigns`` synthetic campaigns of
+    the design (seeds ``seed``, ...), as the block jackknife measures it (the fit's
+    ``persistence_c``, ``persistence_phi``, :func:`squeal.jackknife.persistence`): medians over
+    the campaigns of ``c``, ``phi``, the lag-one autocorrelation ``lag_one`` = c phi, and
+    ``month_share``, the share R(``month_days``) of the variance a jackknife of month-long
+    blocks keeps (:func:`squeal.jackknife.block_variance_share`). With a scatter term of the
+    design set to zero it shows whose persistence the residuals carry.
+
+    >>> p = residual_persistence(synthetic.CampaignDesign(), 730, 2)
+    >>> sorted(p), 0.0 <= p["lag_one"] <= p["c"] <= 1.0, 0.0 < p["month_share"] <= 1.0
+    (['c', 'lag_one', 'month_share', 'phi'], True, True)
+    """
+    kappa = float(models.speed_ratio_kappa(design.mean_speed_kmh, design.sd_speed_kmh))
+    rows = []
+    for s in range(seed, seed + n_campaigns):
+        fit = fitting.fit_squeal_model(synthetic.simulate_days(s, n_days, design=design),
+                                       kappa, method=method, interval="block")
+        c, phi = fit.persistence_c, fit.persistence_phi
+        rows.append((c, phi, c * phi, float(jackknife.block_variance_share(month_days, c, phi))))
+    c, phi, lag_one, share = np.nanmedian(np.array(rows, dtype=float), axis=0)
+    return {"c": float(c), "phi": float(phi), "lag_one": float(lag_one),
+            "month_share": float(share)}
+
+
 def scaled_scatter_design(design: synthetic.CampaignDesign,
                           scale: float) -> synthetic.CampaignDesign:
     """The generator with every day-to-day friction scatter term (:data:`SCATTER_FIELDS`)
@@ -256,8 +283,26 @@ TARGET_DEFINITION = (
     "(squeal.recovery.closed_form_target)")
 
 
+def normal_speed_law_probability(mu, design: synthetic.CampaignDesign):
+    """P(squeal per pass) at friction ``mu`` if the generator drew its speeds from the closed
+    form's own normal law (mean and sd of the design, not truncated): eq (16) with the design's
+    alpha, beta and kappa of eq (15) (:func:`squeal.models.squeal_probability_complex`). Passed
+    as ``probability_per_pass`` to the targets below, it turns the truncation off and nothing
+    else.
+
+    >>> d = synthetic.CampaignDesign()
+    >>> p = float(normal_speed_law_probability(0.5, d))
+    >>> p == float(models.squeal_probability_complex(0.5, d.alpha, d.beta,
+    ...     models.speed_ratio_kappa(d.mean_speed_kmh, d.sd_speed_kmh)))
+    True
+    """
+    kappa = models.speed_ratio_kappa(design.mean_speed_kmh, design.sd_speed_kmh)
+    return models.squeal_probability_complex(mu, design.alpha, design.beta, kappa)
+
+
 def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
-                               n_nodes: int = QUADRATURE_NODES):
+                               n_nodes: int = QUADRATURE_NODES,
+                               probability_per_pass: Callable | None = None):
     """The generator's days as weighted quadrature nodes: (RH [%], weight, E[P | RH]).
 
     Computed once per (design, days, nodes) in a process and then handed out again as
@@ -273,6 +318,8 @@ def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
     the rain term -drop (R - p_rain(day)) with R ~ Bernoulli(p_rain), and the normal sum of the
     contamination (AR(1), stationary sd), rail-temperature and traffic-mix terms. The weights
     sum to 1. Traffic does not depend on the weather, so every day weighs the same.
+    ``probability_per_pass(mu, design)`` replaces the generator's per-pass probability (e.g.
+    :func:`normal_speed_law_probability`, to take the truncated speed law out).
 
     Returns
     -------
@@ -280,7 +327,8 @@ def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
     """
     # the generator's probability function is part of the key (a test may replace it)
     return _expected_daily_probability(design, int(n_days), int(n_nodes),
-                                       synthetic.squeal_probability_per_pass)
+                                       probability_per_pass
+                                       or synthetic.squeal_probability_per_pass)
 
 
 @functools.lru_cache(maxsize=64)
@@ -317,7 +365,8 @@ def _expected_daily_probability(design: synthetic.CampaignDesign, n_days: int, n
 
 def closed_form_target(design: synthetic.CampaignDesign, n_days: int, method: str = "mle",
                        bin_width_percent: float = 10.0, kappa: float | None = None,
-                       min_expected_days: float = 2.0) -> tuple[float, float]:
+                       min_expected_days: float = 2.0,
+                       probability_per_pass: Callable | None = None) -> tuple[float, float]:
     """(alpha, beta) that a fit of a synthetic campaign of ``n_days`` converges to as its
     sampling noise vanishes: the fit of the closed form of eq (16), by ``method``, to the
     generator's expected daily squeal fractions (:func:`expected_daily_probability`).
@@ -339,6 +388,9 @@ def closed_form_target(design: synthetic.CampaignDesign, n_days: int, method: st
     kappa : float, optional
         The kappa fitted with; default: eq (15) of the design's mean and sd of speed (which
         the truncated law keeps).
+    probability_per_pass : callable, optional
+        ``(mu, design) -> P`` in place of the generator's (:func:`expected_daily_probability`);
+        :func:`normal_speed_law_probability` turns the truncation off.
 
     >>> a, b = closed_form_target(synthetic.CampaignDesign(), 1096)
     >>> round(a, 3), round(b, 3)
@@ -349,7 +401,8 @@ def closed_form_target(design: synthetic.CampaignDesign, n_days: int, method: st
                           f"{', '.join(fitting.METHODS)}")
     if kappa is None:
         kappa = float(models.speed_ratio_kappa(design.mean_speed_kmh, design.sd_speed_kmh))
-    rh, weight, probability = expected_daily_probability(design, n_days)
+    rh, weight, probability = expected_daily_probability(
+        design, n_days, probability_per_pass=probability_per_pass)
     mu0, mu1 = design.mu_intercept, design.mu_slope_per_rh_percent
     start = np.array([design.alpha, design.beta], dtype=float)
     if method == "mle":
@@ -390,7 +443,8 @@ def _probit_limit_design(x, weight, probability, kappa, start, iterations: int =
     return theta
 
 
-def pooled_closed_form_target(designs: dict, n_days: dict, kappa: dict | None = None
+def pooled_closed_form_target(designs: dict, n_days: dict, kappa: dict | None = None,
+                              probability_per_pass: Callable | None = None
                               ) -> tuple[float, dict]:
     """(beta, {site: alpha}) that the pooled fit (:func:`squeal.pooled.fit_pooled`: one beta,
     an alpha per site, probit maximum likelihood) converges to on a synthetic network whose
@@ -398,14 +452,16 @@ def pooled_closed_form_target(designs: dict, n_days: dict, kappa: dict | None = 
     (site -> days), as :func:`closed_form_target` does for one site. Each site's days weigh by
     its mean axle passes a day (the likelihood counts passes); ``kappa`` (site -> kappa)
     defaults to eq (15) of each design's speed law. Where the sites' betas differ, this is the
-    one beta the pooled model can estimate."""
+    one beta the pooled model can estimate. ``probability_per_pass`` as for
+    :func:`closed_form_target`."""
     sites = list(designs)
     kappa = kappa or {s: float(models.speed_ratio_kappa(d.mean_speed_kmh, d.sd_speed_kmh))
                       for s, d in designs.items()}
     blocks = []
     for k, s in enumerate(sites):
         d = designs[s]
-        rh, weight, probability = expected_daily_probability(d, n_days[s])
+        rh, weight, probability = expected_daily_probability(
+            d, n_days[s], probability_per_pass=probability_per_pass)
         mu = models.friction_from_humidity(rh, d.mu_intercept, d.mu_slope_per_rh_percent)
         x = np.zeros((mu.size, len(sites) + 1))
         x[:, k], x[:, -1] = 1.0, mu
