@@ -63,6 +63,12 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert glued["beta_shift_max"] < 0  # the truncated speed law steepens the closed form
     assert 0 <= glued["scatter_effect"] < 0.01
     widths = [f.beta_ci[1] - f.beta_ci[0] for f in fits.values()]
+    se = np.array([math.sqrt(f.covariance[1, 1]) for f in fits.values()])
+    assert math.isclose(glued["site_beta_se_median"], float(np.median(se)), rel_tol=1e-9)
+    assert math.isclose(glued["combined_se_ratio"],
+                        float(np.median(se)) / (1 / math.sqrt(np.sum(1 / se**2))), rel_tol=1e-9)
+    assert math.isclose(glued["beta_truth_sd"], float(np.std(
+        [v["truth"]["beta"] for v in sim.values()], ddof=1)), rel_tol=1e-9)
     assert math.isclose(glued["site_beta_width_median"], float(np.median(widths)), rel_tol=1e-9)
     pool = pooled.fit_pooled({s: v["days"] for s, v in sim.items()}, kappa)
     assert math.isclose(glued["beta_pooled"], pool.beta, rel_tol=1e-9)
@@ -192,6 +198,15 @@ def test_coverage_numbers_are_the_committed_study(glued):
         assert glued[f"cal_{m}_{kind}_se"] == row["se_ratio"]
     assert 0 < glued["cal_month_gap_lo"] <= glued["cal_month_gap_hi"] < 3
     assert glued["cal_bins_fixed30_cov_pred"] < glued["cal_bins_fixed91_cov_pred"]
+    # the ellipse: the estimated correlation scatters more than Wishart's, by both methods
+    from squeal import joint_scatter
+
+    scatter = joint_scatter.load_results()
+    for m in ("bins", "mle"):
+        rows = scatter.xs(m, level="method")
+        assert math.isclose(glued[f"scatter_r_sd_{m}"], rows["r_hat_sd"].mean(), rel_tol=1e-12)
+        assert (rows["r_hat_sd"] > rows["wishart_sd"] + 0.03).all()
+    assert glued["scatter_rho_max"] < 0.2  # "nearly uncorrelated"
     # whose persistence: without the contamination it (nearly) vanishes
     assert glued["persist_lag_one_off"] < glued["persist_lag_one_on"] / 5
     assert glued["persist_month_share_off"] > 0.98 > glued["persist_month_share_on"]
