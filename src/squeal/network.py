@@ -28,7 +28,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import zoneinfo
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -57,60 +56,37 @@ def check_site_id(site: str) -> str | None:
     return None
 
 
-def _zone_problem(tz: str) -> str | None:
-    try:
-        zoneinfo.ZoneInfo(tz)
-    except (zoneinfo.ZoneInfoNotFoundError, ValueError):
-        return f"unknown time zone {tz!r} (use an IANA name such as Australia/Adelaide)"
-    return None
-
-
 def read_sites(path) -> dict[str, str]:
-    """The ``site -> tz`` map of a sites table (CSV with columns ``site`` and ``tz``).
+    """The ``site -> tz`` map of a sites table (CSV or Parquet with columns ``site`` and ``tz``).
 
-    Every row is checked: a bad or repeated site id, or an unknown zone, stops with one line
-    naming the file, line and column (:class:`squeal.errors.InputError`).
+    Read by the one located-table core (:func:`squeal.tables.open_table`: BOM, LF/CRLF/CR line
+    ends, quoted fields, physical line numbers) and checked row by row: a missing, bad or
+    repeated site id, or a zone unknown to zoneinfo, pandas or pyarrow
+    (:func:`squeal.passes.zone_problem`), stops with one line naming the file, line and column
+    (:class:`squeal.errors.InputError`).
     """
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(path, "sites file not found" if not path.exists()
-                         else "sites path is not a file")
-    try:
-        text = path.read_bytes().decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(path, "not UTF-8 text") from None
-    lines = [(n, ln.rstrip("\r")) for n, ln in enumerate(text.split("\n"), start=1)
-             if ln.strip()]
-    if not lines:
-        raise InputError(path, "file is empty")
-    import csv
+    from squeal import passes, tables
 
-    header_line, header = lines[0]
-    names = [h.strip() for h in next(csv.reader([header]))]
-    for col in ("site", "tz"):
-        if col not in names:
-            raise InputError(path, f"missing column {col!r} (header has: {', '.join(names)})",
-                             line=header_line, column=col)
-    i_site, i_tz = names.index("site"), names.index("tz")
-    zones: dict[str, str] = {}
-    for number, line in lines[1:]:
-        fields = [f.strip() for f in next(csv.reader([line]))]
-        if len(fields) != len(names):
-            raise InputError(path, f"expected {len(names)} comma-separated fields, got "
-                             f"{len(fields)}", line=number)
-        site, tz = fields[i_site], fields[i_tz]
-        problem = check_site_id(site)
-        if problem:
-            raise InputError(path, problem, line=number, column="site")
-        if site in zones:
-            raise InputError(path, f"site {site!r} appears twice", line=number, column="site")
-        problem = _zone_problem(tz)
-        if problem:
-            raise InputError(path, problem, line=number, column="tz")
-        zones[site] = tz
-    if not zones:
-        raise InputError(path, "file has a header but no rows")
-    return zones
+    source = tables.open_table(Path(path), ("site", "tz"), "sites", lenient=False,
+                               parquet_columns=("site", "tz"))
+    site, tz = (np.asarray(tables.trimmed_text(tables.as_array(source.table[c]).cast(
+        pa.string()))[0].to_numpy(zero_copy_only=False), dtype=object) for c in ("site", "tz"))
+    site_problem = [check_site_id(str(s)) if s is not None else "site id is empty"
+                    for s in site]
+    repeated = pd.Series(site).duplicated().to_numpy() & np.array(
+        [p is None for p in site_problem], dtype=bool)
+    zone_problem = [passes.zone_problem(str(z)) if z else "time zone is missing" for z in tz]
+    shown = tables.text_at(tables.as_array(source.table["site"]))
+    shown_tz = tables.text_at(tables.as_array(source.table["tz"]))
+    tables.apply_checks(source, [
+        tables.Check("site", np.array([p is not None for p in site_problem], dtype=bool),
+                     lambda i: str(site_problem[i]), shown),
+        tables.Check("site", repeated, lambda i: f"site {site[i]!r} appears twice", shown),
+        tables.Check("tz", np.array([p is not None for p in zone_problem], dtype=bool),
+                     lambda i: f"{zone_problem[i]} {tz[i]!r} (use an IANA name such as "
+                     "Australia/Adelaide)" if tz[i] else str(zone_problem[i]), shown_tz),
+    ], lenient=False)
+    return dict(zip((str(s) for s in site), (str(z) for z in tz), strict=True))
 
 
 # --------------------------------------------------------------------------------------------
@@ -120,10 +96,12 @@ def read_sites(path) -> dict[str, str]:
 @dataclass(frozen=True)
 class PassesFile:
     """One passes file of a network and the site its path names (``site=<id>``); ``site``
-    None: the file's ``site`` column names the site of each row."""
+    None: the file's ``site`` column names the site of each row. ``site_column``: the file
+    has a ``site`` column (with a ``site``: each row's must be that site)."""
 
     path: Path
     site: str | None
+    site_column: bool = False
 
 
 def has_site_column(path) -> bool:
@@ -149,28 +127,65 @@ def site_of_path(path: Path, root: Path) -> str | None:
     return site
 
 
+def _walk_parquet(root: Path) -> list[Path]:
+    """Every ``*.parquet`` file below ``root`` in sorted path order, symbolic links to folders
+    followed; hidden names (``.``/``_``) skipped. A folder or file reached twice (a link back
+    into the tree, a loop, a hard link) is an error: its passes would count twice."""
+    seen: dict[tuple[int, int], Path] = {}
+
+    def identity(path: Path, kind: str) -> None:
+        try:
+            st = path.stat()
+        except OSError as err:
+            raise InputError(path, f"cannot read: {err.strerror or err}") from None
+        key = (st.st_dev, st.st_ino)
+        if key in seen:
+            raise InputError(path, f"the same {kind} as {seen[key]} (reached twice through a "
+                             "link): its passes would count twice; remove the link")
+        seen[key] = path
+
+    found = []
+
+    def walk(folder: Path) -> None:
+        identity(folder, "folder")
+        try:
+            entries = sorted(os.scandir(folder), key=lambda e: e.name)
+        except OSError as err:
+            raise InputError(folder, f"cannot read the folder: {err.strerror or err}") from None
+        for entry in entries:
+            if entry.name.startswith((".", "_")):
+                continue
+            path = folder / entry.name
+            if entry.is_dir():  # follows a symbolic link
+                walk(path)
+            elif entry.name.endswith(".parquet") and entry.is_file():
+                identity(path, "file")
+                found.append(path)
+
+    walk(root)
+    return found
+
+
 def find_passes_files(root) -> list[PassesFile]:
-    """Every ``*.parquet`` file below ``root`` (recursively, in sorted path order) with its site.
+    """Every ``*.parquet`` file below ``root`` (recursively, in sorted path order, links to
+    folders followed) with its site.
 
     Each file sits below a ``site=<id>`` folder with a valid id, or has a ``site`` column
-    naming the site of each row; hidden files and folders (names starting with ``.`` or
-    ``_``, e.g. ``_SUCCESS``) are skipped.
+    naming the site of each row (or both: then each row's must be the folder's); hidden files
+    and folders (names starting with ``.`` or ``_``, e.g. ``_SUCCESS``) are skipped. A file or
+    folder reached twice is an error (:func:`_walk_parquet`).
     """
     root = Path(root)
     if not root.is_dir():
         raise InputError(root, "passes folder not found" if not root.exists()
                          else "not a folder")
     found = []
-    for path in sorted(root.rglob("*.parquet")):
-        rel = path.relative_to(root).parts
-        if any(p.startswith((".", "_")) for p in rel):
-            continue
-        if not path.is_file():
-            continue
+    for path in _walk_parquet(root):
         site = site_of_path(path, root)
+        column = has_site_column(path)
         if site is None:
-            if has_site_column(path):
-                found.append(PassesFile(path, None))
+            if column:
+                found.append(PassesFile(path, None, True))
                 continue
             raise InputError(path, "no site=<id> folder in its path below "
                              f"{root} and no site column (the network layout is "
@@ -178,7 +193,7 @@ def find_passes_files(root) -> list[PassesFile]:
         problem = check_site_id(site)
         if problem:
             raise InputError(path, f"folder site={site}: {problem}")
-        found.append(PassesFile(path, site))
+        found.append(PassesFile(path, site, column))
     if not found:
         raise InputError(root, "no .parquet passes file in this folder or below it")
     return found

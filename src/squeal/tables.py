@@ -250,6 +250,10 @@ def open_table(path, required: Sequence[str], what: str, lenient: bool,
         try:
             schema = pq.read_schema(path)
             names = list(schema.names)
+            repeated = sorted({n for n in names if names.count(n) > 1})
+            if repeated:
+                raise InputError(path, f"column {repeated[0]!r} appears twice",
+                                 column=repeated[0])
             _require(path, names, required)
             wanted = names if parquet_columns is None else [
                 c for c in names if c in parquet_columns]

@@ -67,8 +67,8 @@ def main(argv: list[str] | None = None) -> int:
                 parser.print_help(sys.stderr)
                 return 2
             return args.func(args)
-    except SquealError as err:
-        print(f"squeal: error: {err}", file=sys.stderr)
+    except SquealError as err:  # one line, whatever a library's message held
+        print("squeal: error: " + " ".join(str(err).splitlines()), file=sys.stderr)
         return 2
     except BrokenPipeError:
         return 0

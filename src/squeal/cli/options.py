@@ -208,7 +208,22 @@ def check_campaign_output(args):
         raise SquealError(f"simulate: --years {args.years:g} is less than one day")
     out = Path(args.out)
     safeio.check_output_path(out / "truth.json", "--out", create_parents=True)
+    refuse_inside_network(out)
     return out
+
+
+def refuse_inside_network(out) -> None:
+    """A campaign written below a folder of ``site=<id>`` folders (a network's passes or
+    weather) would be read as that network's data by the next ``days``/``fit``."""
+    import os
+    from pathlib import Path
+
+    real = Path(os.path.realpath(out))
+    for folder in real.parents:
+        if folder.is_dir() and any(folder.glob("site=*/")):
+            raise SquealError(f"simulate: --out {out} is inside {folder}, a folder of "
+                              "site=<id> folders (a network's passes or weather), where a "
+                              "later run would read it as data: choose a folder outside it")
 
 
 def check_site_options(args, outputs) -> None:

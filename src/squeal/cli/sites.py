@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 
 from squeal.cli import options, output
@@ -19,11 +20,17 @@ def load_network(args, outputs):
     else:
         outputs_inputs = []
     options.check_site_outputs(args, outputs, extra_inputs=outputs_inputs)
-    refuse_outputs_inside(args.passes, outputs)
+    refuse_outputs_inside("passes", args.passes, outputs)
+    for w in args.weather:
+        refuse_outputs_inside("weather", w, outputs)
     if args.engine != "dask" and (args.scheduler or args.workers):
         raise SquealError(f"{args.command}: --scheduler and --workers need --engine dask")
     if args.scheduler and args.workers:
         raise SquealError(f"{args.command}: give --scheduler or --workers, not both")
+    if args.workers and args.workers > max_local_workers():
+        raise SquealError(f"{args.command}: --workers {args.workers} is more than "
+                          f"{max_local_workers()} local worker processes (4 per CPU); for "
+                          "more, start a cluster and give --scheduler")
     net = engines.load_network_days(
         args.passes, args.weather, sites_path=args.sites, tz=args.tz, lenient=args.lenient,
         rejects_path=args.rejects, engine=args.engine, scheduler=args.scheduler,
@@ -34,8 +41,17 @@ def load_network(args, outputs):
     return net
 
 
-def refuse_outputs_inside(folder, outputs) -> None:
-    """An output inside the passes folder would be read as passes by the next run."""
+def max_local_workers() -> int:
+    """Most local Dask worker processes ``--workers`` may start: 4 per CPU."""
+    import os
+
+    return 4 * (os.cpu_count() or 1)
+
+
+def refuse_outputs_inside(what: str, folder, outputs) -> None:
+    """An output inside the passes folder (or a weather folder) would be read as passes (or
+    weather) by the next run; an output that is a hard link to a file in it would be its
+    input."""
     import os
     from pathlib import Path
 
@@ -43,9 +59,24 @@ def refuse_outputs_inside(folder, outputs) -> None:
         return
     root = os.path.realpath(folder)
     for label, p in outputs:
-        if p is not None and os.path.realpath(p).startswith(root + os.sep):
-            raise SquealError(f"{label} {p} is inside the passes folder {folder}: choose a "
+        if p is None:
+            continue
+        if os.path.realpath(p).startswith(root + os.sep):
+            raise SquealError(f"{label} {p} is inside the {what} folder {folder}: choose a "
                               "file outside it")
+        try:
+            st = os.stat(p)
+        except OSError:
+            continue
+        if st.st_nlink > 1:  # a hard link: compare with every file of the folder
+            for dirpath, _, names in os.walk(root):
+                for name in names:
+                    q = os.path.join(dirpath, name)
+                    with contextlib.suppress(OSError):
+                        if os.path.samestat(st, os.stat(q)):
+                            raise SquealError(f"{label} {p} is the input {q} (a hard link "
+                                              f"into the {what} folder): refusing to "
+                                              "overwrite it (choose another file name)")
 
 
 def run_days_network(args) -> int:

@@ -12,6 +12,9 @@ from squeal.engines.aggregates import FileAggregate, require_package
 from squeal.engines.reader import _aggregate_one
 from squeal.errors import SquealError
 
+#: Seconds to reach a Dask scheduler, and for it to have at least one worker.
+CONNECT_TIMEOUT_S = 10
+
 
 def _aggregate_dask(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
                     max_speed_kmh: float = passes.MAX_SPEED_KMH,
@@ -32,7 +35,12 @@ def _aggregate_dask(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
                              zone_of=zone_of if zones is None else zones.get,
                              lenient=lenient, keep_error=True, max_speed_kmh=max_speed_kmh,
                              pure=False)
-        out = [r for rs in client.gather(futures) for r in rs]
+        try:
+            out = [r for rs in client.gather(futures) for r in rs]
+        except (distributed.KilledWorker, distributed.client.FutureCancelledError,
+                OSError) as err:
+            reason = " ".join(str(err).split()) or type(err).__name__
+            raise SquealError(f"engine dask: the cluster lost the work: {reason}") from None
         for r in out:
             if r.error is not None:
                 raise r.error
@@ -40,16 +48,49 @@ def _aggregate_dask(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
 
     if scheduler:
         try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as err:
+            _probe_scheduler(scheduler, CONNECT_TIMEOUT_S)
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
+        except TimeoutError:
             raise SquealError(f"--scheduler {scheduler}: cannot reach the Dask scheduler: "
-                              f"{err}") from None
+                              f"no answer within {CONNECT_TIMEOUT_S} s") from None
+        except SquealError:
+            raise
+        except Exception as err:  # noqa: BLE001 (any address: tls:// without a context, ucx://)
+            reason = " ".join(str(err).split()) or type(err).__name__
+            raise SquealError(f"--scheduler {scheduler}: cannot reach the Dask scheduler: "
+                              f"{reason}") from None
         with client:
+            try:
+                client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+            except TimeoutError:
+                raise SquealError(f"--scheduler {scheduler}: the Dask scheduler has no worker "
+                                  f"(none joined within {CONNECT_TIMEOUT_S} s)") from None
             return run(client)
     with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                       dashboard_address=":0", host="127.0.0.1") as cluster, \
             Client(cluster) as client:
         return run(client)
+
+
+def _probe_scheduler(address: str, timeout_s: float) -> None:
+    """Ask ``address`` who it is, all within ``timeout_s`` (a ``Client`` waits forever for
+    a listener that accepts and never answers); anything but a Dask scheduler is an error."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def identity():
+        comm = await connect(address, timeout=timeout_s)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    reply = asyncio.run(asyncio.wait_for(identity(), timeout_s))
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        raise SquealError(f"--scheduler {address}: not a Dask scheduler (it answered as "
+                          f"{reply.get('type') if isinstance(reply, dict) else type(reply)})")
 
 
 def default_workers() -> int:

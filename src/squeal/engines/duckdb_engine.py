@@ -279,8 +279,12 @@ def _aggregate_duckdb(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
     from concurrent.futures import ThreadPoolExecutor
 
     def span_of(f: nw.PassesFile):
-        return (_fast_site_column_span(f.path) if f.site is None
-                else _fast_file_span(f.path))
+        if f.site is None:
+            return _fast_site_column_span(f.path)
+        if f.site_column:  # below site=<id> with a site column: fast if every row says <id>
+            span = _fast_site_column_span(f.path)
+            return span[:3] if span is not None and span[3] == [f.site] else None
+        return _fast_file_span(f.path)
 
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
         spans = list(pool.map(span_of, files))

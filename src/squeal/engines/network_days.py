@@ -157,9 +157,10 @@ def network_files(passes_path) -> list[nw.PassesFile]:
     if not path.exists():
         raise InputError(path, "passes file not found")
     site = nw.site_of_path(path.resolve(), Path(path.resolve().anchor))
+    column = nw.has_site_column(path)
     if site is None:
-        site = None if nw.has_site_column(path) else "site"
-    return [nw.PassesFile(path, site)]
+        site = None if column else "site"
+    return [nw.PassesFile(path, site, column)]
 
 
 def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | None = None,
@@ -208,7 +209,7 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
     unattributed = [a for a in aggregates if not a.site]
     weather = read_network_weather(weather_paths, site_names, zone_of, lenient)
     order = {str(f.path): k for k, f in enumerate(files)}
-    by_column = {str(f.path) for f in files if f.site is None}  # rejects split by site
+    by_column = {str(f.path) for f in files if f.site_column}  # rejects split by site
     passes_rejects = sorted((r for a in aggregates for r in a.rejects), key=lambda r: (
         order.get(r[0], -1), (r[1] or 0) if r[0] in by_column else 0))
     per_site: dict[str, daytable.DayTable] = {}

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.parquet as pq
 
 from squeal import network as nw
 from squeal import passes, tables
@@ -38,11 +39,12 @@ def aggregate_file(path, site: str, tz: str | None, lenient: bool,
 
 
 def aggregate_file_by_site_column(path, zone_of, lenient: bool, keep_error: bool = False,
-                                  max_speed_kmh: float = passes.MAX_SPEED_KMH
-                                  ) -> list[FileAggregate]:
+                                  max_speed_kmh: float = passes.MAX_SPEED_KMH,
+                                  folder_site: str | None = None) -> list[FileAggregate]:
     """A passes file holding several sites in a ``site`` column: every row checked as the
-    one-site reader checks it, plus its site id; each site's timestamps read in its own zone.
-    One aggregate per site; rows whose site id is bad are counted under site ``""``."""
+    one-site reader checks it, plus its site id (which must be ``folder_site`` when the file
+    sits below a ``site=<id>`` folder); each site's timestamps read in its own zone. One
+    aggregate per site; rows whose site id is bad are counted under site ``""``."""
     try:
         source = tables.open_table(path, (*passes.REQUIRED_PASS_COLUMNS, "site"), "passes",
                                    lenient,
@@ -50,8 +52,8 @@ def aggregate_file_by_site_column(path, zone_of, lenient: bool, keep_error: bool
         table = source.table
         n = table.num_rows
         try:
-            site, checks = _site_checks(tables.as_array(table["site"]))
-            site_ok = ~(checks[0].bad | checks[1].bad)
+            site, checks = _site_checks(tables.as_array(table["site"]), folder_site)
+            site_ok = ~np.logical_or.reduce([c.bad for c in checks])
             site_text = np.where(site_ok, site.astype(str), "")
             day = np.zeros(n, dtype=np.int64)
             instant_ns = np.zeros(n, dtype=np.int64)
@@ -110,16 +112,31 @@ def _reject_sites(source, site_text: np.ndarray) -> list[str]:
 def _aggregate_one(f: nw.PassesFile, zone_of, lenient: bool, keep_error: bool = False,
                    max_speed_kmh: float = passes.MAX_SPEED_KMH) -> list[FileAggregate]:
     """One file through the one-site reader: its site from its folder, or from its ``site``
-    column (``f.site`` None)."""
-    if f.site is None:
+    column (``f.site`` None; with both, each row's must be the folder's). A Parquet file
+    with the passes columns and no row (an empty partition, as Spark or Dask may write one)
+    holds no pass: nothing is read from it."""
+    if _empty_parquet(f.path):
+        return []
+    if f.site is None or f.site_column:
         return aggregate_file_by_site_column(f.path, zone_of, lenient, keep_error,
-                                             max_speed_kmh)
+                                             max_speed_kmh, folder_site=f.site)
     return [aggregate_file(f.path, f.site, zone_of(f.site), lenient, keep_error,
                            max_speed_kmh)]
 
 
-def _site_checks(arr: pa.Array):
-    """Site id of each row and the checks of the ``site`` column."""
+def _empty_parquet(path) -> bool:
+    """A Parquet file with every required passes column and no row."""
+    try:
+        with pq.ParquetFile(path) as f:
+            return f.metadata.num_rows == 0 and all(
+                c in f.schema_arrow.names for c in passes.REQUIRED_PASS_COLUMNS)
+    except (pa.ArrowException, OSError):
+        return False
+
+
+def _site_checks(arr: pa.Array, folder_site: str | None = None):
+    """Site id of each row and the checks of the ``site`` column (with ``folder_site``: a
+    valid id must be that site, the one its ``site=<id>`` folder names)."""
     if not (pa.types.is_string(arr.type) or pa.types.is_large_string(arr.type)):
         raise tables.ColumnTypeError("site", arr.type, "text (site ids)")
     text, missing = tables.trimmed_text(arr)
@@ -127,10 +144,15 @@ def _site_checks(arr: pa.Array):
     invalid = np.array([not missing[i] and nw.check_site_id(v) is not None
                         for i, v in enumerate(values)], dtype=bool)
     shown = tables.text_at(arr)
-    return values, [
+    checks = [
         tables.Check("site", missing, lambda i: "site is missing", shown),
         tables.Check("site", invalid, lambda i: str(nw.check_site_id(str(values[i]))), shown),
     ]
+    if folder_site is not None:
+        other = ~missing & ~invalid & (values != folder_site)
+        checks.append(tables.Check("site", other, lambda i: (
+            f"site {values[i]!r} differs from its folder site={folder_site}"), shown))
+    return values, checks
 
 
 def _scatter(check: tables.Check, rows: np.ndarray, n: int) -> tables.Check:

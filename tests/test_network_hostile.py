@@ -1,0 +1,223 @@
+"""A hostile user's inputs through the network paths (``--by site``, every engine): each class
+that failed in ``benchmarks/hostile_network.py`` before its fix, as a regression test.
+
+Every engine must give the same table, the same accounting and the same message; a refused run
+stops with one line and changes no file.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import socket
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from cli_runner import squeal
+
+from squeal import engines, network
+from squeal.engines import dask_engine
+from squeal.errors import InputError, SquealError
+
+ENGINES = ("pandas", "duckdb", "dask")
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory) -> Path:
+    """A user's network (no truth.json): 3 sites in 3 zones, 20 days."""
+    out = tmp_path_factory.mktemp("hostile") / "N"
+    network.simulate_network(out, n_sites=3, seed=5, n_days=20)
+    (out / "truth.json").unlink()
+    return out
+
+
+@pytest.fixture
+def net(base, tmp_path) -> Path:
+    root = tmp_path / "N"
+    shutil.copytree(base, root)
+    return root
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """One in-process Dask cluster for the module's dask runs (its address, as --scheduler)."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                      dashboard_address=":0") as c:
+        yield c.scheduler_address
+
+
+def load(root: Path, engine: str, cluster: str, **kw) -> engines.NetworkDays:
+    return engines.load_network_days(
+        root / "passes", [root / "weather.csv"], root / "sites.csv", engine=engine,
+        scheduler=cluster if engine == "dask" else None, **kw)
+
+
+def part(root: Path, site: str) -> Path:
+    (path,) = (root / "passes" / f"site={site}").rglob("*.parquet")
+    return path
+
+
+def with_site_column(path: Path, sites: list) -> None:
+    table = pq.read_table(path)
+    if "site" in table.column_names:
+        table = table.drop(["site"])
+    pq.write_table(table.append_column("site", pa.array(sites, pa.string())), path)
+
+
+def snapshot(root: Path) -> dict:
+    return {p: p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+# --- sites.csv: read by the one located-table core ---------------------------------------------
+
+@pytest.mark.parametrize(("text", "zones"), [
+    ("site,tz\rS01,Australia/Adelaide\rS02,Australia/Perth\r",  # lone CR: was a traceback
+     {"S01": "Australia/Adelaide", "S02": "Australia/Perth"}),
+    ('site,tz,name\nS01,Australia/Adelaide,"West\ncurve"\nS02,Australia/Perth,x\n',
+     {"S01": "Australia/Adelaide", "S02": "Australia/Perth"}),  # was "line 3: 1 field"
+    ("\ufeffsite , tz\r\n S01 , Australia/Perth \r\n", {"S01": "Australia/Perth"}),
+])
+def test_sites_file_line_ends_quotes_bom(tmp_path, text, zones):
+    path = tmp_path / "sites.csv"
+    path.write_bytes(text.encode())
+    assert network.read_sites(path) == zones
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("site,tz\nS01,posix/Australia/Adelaide\n",  # zoneinfo knows it, pyarrow does not
+     r"sites.csv:2: column tz: a time zone name the date libraries .* 'posix/"),
+    ("site,tz\nS01,\n", r"sites.csv:2: column tz: time zone is missing"),
+    ("site,tz\nS01,Australia/Perth\nS 2,Australia/Perth\n", r"sites.csv:3: column site: "),
+    ("site,tz\nA,Australia/Perth\nA,Australia/Perth\n", r":3: column site: site 'A' appears"),
+])
+def test_sites_file_bad_rows_are_one_line(tmp_path, text, message):
+    path = tmp_path / "sites.csv"
+    path.write_text(text)
+    with pytest.raises(InputError, match=message):
+        network.read_sites(path)
+
+
+# --- the passes folder -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_site_column_must_agree_with_its_folder(net, cluster, tmp_path, engine):
+    """A site=S01 file whose site column says S02 was counted as S01 silently."""
+    rows = pq.read_metadata(part(net, "S01")).num_rows
+    sites = ["S01"] * rows
+    sites[4] = sites[9] = "S02"
+    with_site_column(part(net, "S01"), sites)
+    with pytest.raises(SquealError) as err:
+        load(net, engine, cluster)
+    assert str(err.value) == (f"{part(net, 'S01')}: row 5: column site: site 'S02' differs "
+                              "from its folder site=S01")
+    rejects = tmp_path / "rejects.csv"
+    result = load(net, engine, cluster, lenient=True, rejects_path=rejects)
+    assert result.accounting_holds()
+    assert result.sites["S01"].n_passes_read == rows - 2
+    assert result.total("n_passes_rejected") == 2
+    assert rejects.read_text().count("differs from its folder site=S01") == 2
+    with_site_column(part(net, "S01"), ["S01"] * rows)  # agreeing: read as before
+    assert load(net, engine, cluster).sites["S01"].n_passes_used == rows
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_links_and_empty_partitions(net, base, cluster, engine):
+    """A symlinked site folder was skipped silently; a folder or file reached twice (a loop,
+    a link back into the tree, a hard link) counts once or is refused; a zero-row partition
+    (as Spark or Dask write) holds no pass instead of stopping the run."""
+    expected = load(base, "pandas", cluster).days
+    elsewhere = net.parent / "disk2"
+    shutil.move(net / "passes" / "site=S02", elsewhere)
+    os.symlink(elsewhere, net / "passes" / "site=S02")
+    empty = part(net, "S03").with_name("part-9.parquet")
+    pq.write_table(pq.read_table(part(net, "S03")).slice(0, 0), empty)
+    assert load(net, engine, cluster).days.equals(expected)
+    os.symlink("..", net / "passes" / "site=S01" / "loop")
+    with pytest.raises(InputError, match=r"site=S01/loop: the same folder as .*passes "
+                       r"\(reached twice through a link\)"):
+        load(net, engine, cluster)
+    (net / "passes" / "site=S01" / "loop").unlink()
+    os.link(part(net, "S01"), part(net, "S01").with_name("part-1.parquet"))
+    with pytest.raises(InputError, match=r"part-1.parquet: the same file as .*part-0.parquet"):
+        load(net, engine, cluster)
+
+
+# --- outputs ---------------------------------------------------------------------------------
+
+def _weather_folder(root: Path) -> Path:
+    import pandas as pd
+
+    w = pd.read_csv(root / "weather.csv")
+    for site, rows in w.groupby("site"):
+        (root / "W" / f"site={site}").mkdir(parents=True)
+        rows[["date", "rh_percent"]].to_csv(root / "W" / f"site={site}" / "w.csv", index=False)
+    return root / "W"
+
+
+@pytest.mark.parametrize("clash", ["out in weather folder", "rejects in weather folder",
+                                   "out hard link to a passes file"])
+def test_outputs_that_a_later_run_would_read_are_refused(net, tmp_path, clash):
+    weather = _weather_folder(net)
+    args = ["days", "--passes", net / "passes", "--weather", weather, "--sites",
+            net / "sites.csv", "--by", "site", "--engine", "duckdb"]
+    if clash == "out in weather folder":
+        args += ["--out", weather / "site=S01" / "days.csv"]
+    elif clash == "rejects in weather folder":
+        args += ["--out", tmp_path / "d.csv", "--lenient", "--rejects",
+                 weather / "site=S02" / "r.csv"]
+    else:
+        os.link(part(net, "S02"), tmp_path / "hard.parquet")
+        args += ["--out", tmp_path / "hard.parquet"]
+    before = snapshot(net)
+    status, _, err = squeal(*args)
+    assert status == 2 and len(err.strip().splitlines()) == 1, err
+    assert ("inside the weather folder" in err) or ("a hard link into the passes" in err)
+    assert snapshot(net) == before
+    assert not (tmp_path / "d.csv").exists()
+
+
+def test_simulate_refuses_a_folder_inside_a_network(net):
+    status, _, err = squeal("simulate", "--sites", "2", "--years", "0.01", "--out",
+                            net / "passes" / "more")
+    assert status == 2 and "a folder of site=<id> folders" in err
+    assert not (net / "passes" / "more").exists()
+
+
+# --- the Dask engine's options -----------------------------------------------------------------
+
+def test_workers_beyond_four_per_cpu_are_refused_up_front(net):
+    status, _, err = squeal("days", "--passes", net / "passes", "--weather",
+                            net / "weather.csv", "--by", "site", "--engine", "dask",
+                            "--workers", "1000000000")
+    assert status == 2 and "4 per CPU" in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("kind", ["silent listener", "no workers", "tls", "ucx"])
+def test_schedulers_that_cannot_serve_are_one_line(net, monkeypatch, kind):
+    """A listener that never answers hung for ever; a scheduler without workers too; tls://
+    without a context and ucx:// were tracebacks."""
+    from distributed import LocalCluster
+
+    monkeypatch.setattr(dask_engine, "CONNECT_TIMEOUT_S", 1)
+    listener = socket.socket()
+    cluster = None
+    try:
+        if kind == "silent listener":
+            listener.bind(("127.0.0.1", 0))
+            listener.listen(1)
+            address = f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+        elif kind == "no workers":
+            cluster = LocalCluster(n_workers=0, processes=False, dashboard_address=":0")
+            address = cluster.scheduler_address
+        else:
+            address = f"{kind}://127.0.0.1:1"
+        with pytest.raises(SquealError, match=rf"^--scheduler {address}: "):
+            load(net, "dask", address)
+    finally:
+        listener.close()
+        if cluster is not None:
+            cluster.close()
