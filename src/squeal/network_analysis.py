@@ -28,6 +28,9 @@ from squeal.engines.network_days import NETWORK_TOTAL_FIELDS
 from squeal.errors import SquealError
 from squeal.results import Field, Reported, Summary, Table, delegated
 
+#: The level of the per-site fits' intervals, as the report's headings name it [%].
+LEVEL_PERCENT = 100 * fitting.CONFIDENCE
+
 
 def fit_one_site(table, where: str, method: str = "bins", truth: dict | None = None,
                  **options) -> site_analysis.SiteFit:
@@ -153,7 +156,8 @@ class NetworkFit(Reported):
             g = self.site_fits[s].truth
             rows[s] = {"generating alpha": g["alpha"], "generating beta": g["beta"],
                        "target alpha": t["alpha"], "target beta": t["beta"],
-                       "target inside the 95 % CI": "alpha {}, beta {}, joint {}".format(
+                       f"target inside the {LEVEL_PERCENT:g} % CI":
+                       "alpha {}, beta {}, joint {}".format(
                            *(_yes_no(t[f"{n}_covered"]) for n in ("alpha", "beta", "joint"))),
                        "interval": t["interval"]}
         frame = pd.DataFrame.from_dict(rows, orient="index")
@@ -186,7 +190,8 @@ class NetworkFit(Reported):
             target = self.pooled_target
             if target is not None:
                 notes.append(f"SYNTHETIC: the pooled fit's target beta {target['beta']:.4f} is "
-                             f"{'inside' if target['beta_covered'] else 'OUTSIDE'} its 95 % "
+                             f"{'inside' if target['beta_covered'] else 'OUTSIDE'} its "
+                             f"{100 * self.pooled.confidence:g} % "
                              "interval (squeal.recovery.pooled_closed_form_target)")
         else:
             notes.append(f"pooled model: not fitted ({self.pooled_error})")
@@ -218,9 +223,9 @@ SITE_FIT_FIELDS = (
     Field("n_passes_used", "used", ",d", get=lambda r: r.table.n_passes_used),
     Field("n_days", "days", ",d", get=lambda r: len(r.table.days)),
     Field("alpha", "alpha", ".3f", get=_site_value("alpha")),
-    Field("alpha_ci", "95 % CI of alpha", ".3f", get=_site_value("alpha_ci")),
+    Field("alpha_ci", f"{LEVEL_PERCENT:g} % CI of alpha", ".3f", get=_site_value("alpha_ci")),
     Field("beta", "beta", ".3f", get=_site_value("beta")),
-    Field("beta_ci", "95 % CI of beta", ".3f", get=_site_value("beta_ci")),
+    Field("beta_ci", f"{LEVEL_PERCENT:g} % CI of beta", ".3f", get=_site_value("beta_ci")),
 )
 #: The single values of a network fit's ``as_dict()``: why the pooled model was not fitted
 #: (None when it was), the engine, the network's totals.

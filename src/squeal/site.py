@@ -140,7 +140,8 @@ class SiteFit(results.Reported):
         if target is not None:
             s.notes.append(TARGET_NOTE)
             inside = {True: "yes", False: "NO", None: "-"}
-            s.notes.append("target inside the 95 % intervals: " + ", ".join(
+            s.notes.append(f"target inside the {100 * self.fit.confidence:g} % intervals: "
+                           + ", ".join(
                 f"{n} {inside[target[f'{n}_covered']]}" for n in ("alpha", "beta", "joint"))
                 + f" ({target['interval']} intervals)")
         if self.truth is not None:

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from squeal.cli import options, output, sites
+from squeal.jackknife import CONFIDENCE
 
 
 def add_fit(subparsers) -> None:
@@ -15,9 +16,11 @@ def add_fit(subparsers) -> None:
             "daily squeal fraction by the day's mean relative humidity, and fit alpha and beta "
             "of P(H) = 1/2[1 + erf(alpha + beta mu(H) - kappa)], mu(H) = mu0 + mu1 H (eq 14), "
             "kappa = mean(speed)/(sqrt2 sd(speed)) over the used passes (eq 15). Prints the "
-            "bins, the estimates with 95 % confidence intervals (a delete-one-block jackknife, "
+            f"bins, the estimates with {100 * CONFIDENCE:g} % confidence intervals (a "
+            "delete-one-block jackknife, "
             "blocks as long as the day residuals' persistence needs, when the data span 6 "
-            "months or more), a joint 95 % region of (alpha, beta) and R^2 two ways."
+            f"months or more), a joint {100 * CONFIDENCE:g} % region of (alpha, beta) and R^2 "
+            "two ways."
         ),
     )
     options.add_site_input_arguments(p)
