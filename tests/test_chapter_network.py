@@ -23,6 +23,7 @@ from squeal import (
     recovery,
     synthetic,
 )
+from squeal.paper import paper_value
 
 SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1, "persistence_campaigns": 2}
 
@@ -137,6 +138,7 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert glued["pooled_truncation_shift"] < 0  # the truncation steepens beta, as per site
     # the levels and rules the prose states are the code's
     assert glued["ci_level"] == 100 * fitting.CONFIDENCE == 100 * pool.confidence
+    assert glued["curve_radius_paper"] == paper_value("curve_radius_m")
     assert glued["block_share_rule"] == 100 * jackknife.BLOCK_VARIANCE_SHARE
     assert glued["min_blocks"] == jackknife.MIN_BLOCKS
     assert glued["joint_level"] == math.sqrt(fitting.CONFIDENCE)
