@@ -198,6 +198,10 @@ def test_coverage_numbers_are_the_committed_study(glued):
     for (m, kind), row in calibration.iterrows():
         assert glued[f"cal_{m}_{kind}_cov_pred"] == 100 * row["coverage_predicted"]
         assert glued[f"cal_{m}_{kind}_se"] == row["se_ratio"]
+    one_year = coverage.calibration_table(results, 1.0).xs("block", level="interval")
+    assert math.isclose(glued["cal_1y_share"], one_year["R"].mean(), rel_tol=1e-12)
+    assert glued["cal_1y_share"] < jackknife.BLOCK_VARIANCE_SHARE  # "the cap binds"
+    assert glued["cal_1y_cov_pred"] < 100 * jackknife.CONFIDENCE
     assert 0 < glued["cal_month_gap_lo"] <= glued["cal_month_gap_hi"] < 3
     assert glued["cal_bins_fixed30_cov_pred"] < glued["cal_bins_fixed91_cov_pred"]
     # the ellipse: the estimated correlation scatters more than Wishart's, by both methods
