@@ -41,6 +41,7 @@ import numpy as np
 import pandas as pd
 import psutil
 import pyarrow as pa
+import pyarrow.compute  # noqa: F401 (pa.compute)
 import pyarrow.parquet as pq
 
 BIN = Path(sys.executable).parent
@@ -337,6 +338,15 @@ def _(ws):
     return days_args(ws)
 
 
+@case("passes: a parquet file with a column twice", "passes", expect="refuse")
+def _(ws):
+    p = part(ws, "S02")
+    t = pq.read_table(p)
+    pq.write_table(pa.Table.from_arrays([*t.columns, t["speed_kmh"]],
+                                        names=[*t.column_names, "speed_kmh"]), p)
+    return days_args(ws)
+
+
 @case("passes: every file of a site zero-row", "passes", expect="ok")
 def _(ws):
     p = part(ws, "S02")
@@ -501,6 +511,16 @@ def _(ws):
     return days_args(ws)
 
 
+@case("passes: a site split by direction (overlapping files)", "passes", expect="ok")
+def _(ws):
+    p = part(ws, "S03")
+    t = pq.read_table(p)
+    up = pa.compute.equal(t["direction"], "up")
+    pq.write_table(t.filter(up), p)
+    pq.write_table(t.filter(pa.compute.invert(up)), p.with_name("part-down.parquet"))
+    return days_args(ws)
+
+
 @case("passes: a file symlinked from outside the folder", "passes", expect="ok")
 def _(ws):
     p = part(ws, "S02")
@@ -610,7 +630,7 @@ def _(ws):
     return days_args(ws)
 
 
-@case("weather: two tables with a site column", "weather", expect="any")
+@case("weather: two tables with a site column", "weather", expect="ok")
 def _(ws):
     w = pd.read_csv(ws / "N/weather.csv")
     w.iloc[: len(w) // 2].to_csv(ws / "N/w1.csv", index=False)
@@ -618,7 +638,23 @@ def _(ws):
     return days_args(ws, weather=["N/w1.csv", "N/w2.csv"])
 
 
-@case("weather: the same table given twice", "weather", expect="any")
+@case("weather: two site tables disagreeing about a day", "weather", expect="refuse")
+def _(ws):
+    w = pd.read_csv(ws / "N/weather.csv")
+    w.to_csv(ws / "N/w1.csv", index=False)
+    w.loc[7, "rh_percent"] = 3.0
+    w.iloc[5:9].to_csv(ws / "N/w2.csv", index=False)
+    return days_args(ws, weather=["N/w1.csv", "N/w2.csv"])
+
+
+@case("weather: a site table and a plain table", "weather", expect="refuse")
+def _(ws):
+    w = pd.read_csv(ws / "N/weather.csv")
+    w[w["site"] == "S01"][["date", "rh_percent"]].to_csv(ws / "N/w1.csv", index=False)
+    return days_args(ws, weather=["N/weather.csv", "N/w1.csv"])
+
+
+@case("weather: the same table given twice", "weather", expect="ok")
 def _(ws):
     return days_args(ws, weather=["N/weather.csv", "N/weather.csv"])
 
@@ -1052,8 +1088,12 @@ def our_dask_processes(exclude: set[int]) -> list[psutil.Process]:
 
 def signal_cases(base: Path, scratch: Path, exclude: set[int]) -> list[dict]:
     rows = []
+    plan = {"duckdb": [(signal.SIGINT, 0.4), (signal.SIGTERM, 0.7), (signal.SIGINT, 1.0),
+                       (signal.SIGTERM, 1.3), (signal.SIGINT, 1.7)],
+            "dask": [(signal.SIGINT, 1.0), (signal.SIGTERM, 2.0), (signal.SIGINT, 3.0),
+                     (signal.SIGTERM, 4.0), (signal.SIGTERM, 6.0)]}
     for engine, extra in (("duckdb", []), ("dask", ["--workers", "2"])):
-        for sig, delay in ((signal.SIGINT, 2.5), (signal.SIGTERM, 2.5), (signal.SIGTERM, 6.0)):
+        for sig, delay in plan[engine]:
             ws = Path(tempfile.mkdtemp(dir=scratch, prefix="sig-"))
             shutil.copytree(base, ws, dirs_exist_ok=True)
             args = days_args(ws, "--engine", engine, *extra, out="out/days.csv")
@@ -1149,13 +1189,15 @@ def main() -> int:
     parser.add_argument("--only", help="run the cases whose name matches this regular expression")
     parser.add_argument("--csv", type=Path, help="write one row per case here")
     parser.add_argument("--no-signals", action="store_true")
+    parser.add_argument("--signals-only", action="store_true")
     args = parser.parse_args()
     scratch = Path(tempfile.mkdtemp(prefix="hostile-network-"))
     rows = []
     procs: list[subprocess.Popen] = []
     try:
         base = make_base(scratch)
-        cases = [c for c in CASES if not args.only or re.search(args.only, c.name)]
+        cases = [c for c in CASES if (not args.only or re.search(args.only, c.name))
+                 and not args.signals_only]
         scheduler = None
         if any("dask" in c.engines and c.engine_args for c in cases):
             scheduler, procs = start_cluster()
@@ -1179,7 +1221,7 @@ def main() -> int:
                 print(f"       {runs[0].stderr[0][:160]}", flush=True)
         exclude = {p.pid for p in procs} | {c.pid for p in procs for c in
                                              psutil.Process(p.pid).children(recursive=True)}
-        if not args.no_signals and not args.only:
+        if not args.no_signals and (args.signals_only or not args.only):
             for r in signal_cases(base, scratch, exclude):
                 rows.append({**r, "stderr_lines": "", "traceback": "", "changed": "",
                              "seconds": "", "message": ""})

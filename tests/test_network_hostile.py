@@ -13,6 +13,7 @@ import socket
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.compute  # noqa: F401 (pa.compute)
 import pyarrow.parquet as pq
 import pytest
 from cli_runner import squeal
@@ -66,6 +67,14 @@ def with_site_column(path: Path, sites: list) -> None:
     if "site" in table.column_names:
         table = table.drop(["site"])
     pq.write_table(table.append_column("site", pa.array(sites, pa.string())), path)
+
+
+def same_days(a, b) -> None:
+    """Counts exactly, means to 1e-9 relative (the engines' promise)."""
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(a, b, check_exact=False, rtol=1e-9, atol=0)
+    assert (a["n_passes"] == b["n_passes"]).all() and (a["n_squeal"] == b["n_squeal"]).all()
 
 
 def snapshot(root: Path) -> dict:
@@ -146,6 +155,54 @@ def test_links_and_empty_partitions(net, base, cluster, engine):
         load(net, engine, cluster)
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_same_passes_in_two_files_of_a_site(net, base, cluster, engine):
+    """A copy under another name, or two files cut with an overlap, counted twice in every
+    engine; files that merely overlap in time (a site split by direction) are read as one."""
+    expected = load(base, "pandas", cluster).days
+    table = pq.read_table(part(net, "S03"))
+    up = pa.compute.equal(table["direction"], "up")
+    pq.write_table(table.filter(up), part(net, "S03"))
+    pq.write_table(table.filter(pa.compute.invert(up)),
+                   part(net, "S03").with_name("part-down.parquet"))
+    same_days(load(net, engine, cluster).days, expected)  # means: another summation order
+    first = part(net, "S02")
+    second = first.with_name("part-1.parquet")
+    s02 = pq.read_table(first)
+    half = s02.num_rows // 2
+    pq.write_table(s02.slice(0, half + 3), first)
+    pq.write_table(s02.slice(half), second)
+    with pytest.raises(SquealError) as err:
+        load(net, engine, cluster, lenient=True, rejects_path=net.parent / "r.csv")
+    assert str(err.value) == (
+        f"{second}: row 1: equal in every field to {first} row {half + 1}: the same pass in "
+        "two files of one site (remove one copy)")
+
+
+# --- weather -----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_several_weather_tables_with_a_site_column(net, base, cluster, engine):
+    """Two site,date,rh_percent tables (one per half of the period) were refused with 'no
+    site column'; now they read as one, and a day they disagree about is a conflict."""
+    import pandas as pd
+
+    w = pd.read_csv(net / "weather.csv")
+    w.iloc[: len(w) // 2 + 5].to_csv(net / "w1.csv", index=False)  # 5 rows in both
+    w.iloc[len(w) // 2:].to_csv(net / "w2.csv", index=False)
+    expected = load(base, "pandas", cluster).days
+    got = engines.load_network_days(
+        net / "passes", [net / "w1.csv", net / "w2.csv"], net / "sites.csv", engine=engine,
+        scheduler=cluster if engine == "dask" else None)
+    assert got.days.equals(expected) and got.accounting_holds()
+    w.loc[len(w) // 2 + 2, "rh_percent"] += 1.0
+    w.iloc[len(w) // 2:].to_csv(net / "w2.csv", index=False)
+    with pytest.raises(SquealError, match=r"^site S\d+: weather files disagree about "):
+        engines.load_network_days(net / "passes", [net / "w1.csv", net / "w2.csv"],
+                                  net / "sites.csv", engine=engine,
+                                  scheduler=cluster if engine == "dask" else None)
+
+
 # --- outputs ---------------------------------------------------------------------------------
 
 def _weather_folder(root: Path) -> Path:
@@ -194,6 +251,43 @@ def test_workers_beyond_four_per_cpu_are_refused_up_front(net):
                             net / "weather.csv", "--by", "site", "--engine", "dask",
                             "--workers", "1000000000")
     assert status == 2 and "4 per CPU" in err and len(err.splitlines()) == 1
+
+
+def test_ctrl_c_during_a_local_dask_run_is_one_line_and_leaves_no_worker(net, tmp_path):
+    """SIGINT while the local cluster's workers run: the cancelled tasks' log (a warning with a
+    traceback, from the worker processes) reached stderr; now one line, exit 130, the earlier
+    output intact and no worker process left."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    out = tmp_path / "days.csv"
+    out.write_text("earlier\n")
+    proc = subprocess.Popen(
+        [str(Path(sys.executable).with_name("squeal")), "days", "--passes", net / "passes",
+         "--weather", net / "weather.csv", "--sites", net / "sites.csv", "--by", "site",
+         "--engine", "dask", "--workers", "1", "--out", out],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    children: list = []
+    while time.monotonic() < deadline and proc.poll() is None:
+        children = psutil.Process(proc.pid).children(recursive=True)
+        if any("distributed" in " ".join(c.cmdline()) or "multiprocessing" in
+               " ".join(c.cmdline()) for c in children if c.is_running()):
+            break
+        time.sleep(0.1)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    if proc.returncode == 0:
+        pytest.skip("the run ended before the signal")
+    assert proc.returncode == 130 and err.strip().splitlines() == ["squeal: interrupted"], err
+    assert out.read_text() == "earlier\n"
+    _, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive
 
 
 @pytest.mark.parametrize("kind", ["silent listener", "no workers", "tls", "ucx"])

@@ -33,8 +33,9 @@ mean speed of a day and the mean and standard deviation (ddof = 1) of the used p
 Modules: :mod:`~squeal.engines.aggregates` (partial aggregates per day),
 :mod:`~squeal.engines.reader` (engine ``pandas``: the one-site reader per file),
 :mod:`~squeal.engines.duckdb_engine`, :mod:`~squeal.engines.dask_engine`,
-:mod:`~squeal.engines.network_weather` and :mod:`~squeal.engines.network_days` (the table
-and its accounting).
+:mod:`~squeal.engines.network_weather`, :mod:`~squeal.engines.repeats` (the same passes in
+two files of a site, refused before any engine runs) and :mod:`~squeal.engines.network_days`
+(the table and its accounting).
 """
 
 from squeal.engines.aggregates import FileAggregate, combine_groups, groups_of_passes

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Sequence
 
@@ -24,6 +25,9 @@ def _aggregate_dask(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
     processes started and stopped here. Errors come back as values; the first in file order
     is raised."""
     distributed = require_package("distributed", "dask")
+    # stderr is the run's one line: the cluster's own log (a task cancelled by Ctrl-C, an
+    # event loop slow under load) stays out of it; errors come back as exceptions or values
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     Client, LocalCluster = distributed.Client, distributed.LocalCluster  # noqa: N806
 
     zones = {f.site: zone_of(f.site) for f in files if f.site is not None}
@@ -67,7 +71,8 @@ def _aggregate_dask(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
                                   f"(none joined within {CONNECT_TIMEOUT_S} s)") from None
             return run(client)
     with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                      dashboard_address=":0", host="127.0.0.1") as cluster, \
+                      dashboard_address=":0", host="127.0.0.1",
+                      silence_logs=logging.CRITICAL) as cluster, \
             Client(cluster) as client:
         return run(client)
 

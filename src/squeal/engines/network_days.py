@@ -18,6 +18,7 @@ from squeal.engines.dask_engine import _aggregate_dask
 from squeal.engines.duckdb_engine import _aggregate_duckdb
 from squeal.engines.network_weather import read_network_weather
 from squeal.engines.reader import _aggregate_one
+from squeal.engines.repeats import check_repeated_rows
 from squeal.errors import InputError, SquealError
 from squeal.results import Field, Reported, Summary, Table, field_values
 
@@ -198,6 +199,7 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
     files = network_files(passes_path)
     if Path(passes_path).is_dir():
         nw.verify_network(passes_path, files, [*weather_paths, sites_path])
+        check_repeated_rows(files)  # the same passes in two files of a site
     if engine == "pandas":
         aggregates = [a for f in files
                       for a in _aggregate_one(f, zone_of, lenient, max_speed_kmh=max_speed_kmh)]

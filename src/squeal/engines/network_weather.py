@@ -16,7 +16,7 @@ from squeal import network as nw
 from squeal import passes, tables
 from squeal import weather as wx
 from squeal.engines.reader import _scatter, _site_checks
-from squeal.errors import InputError
+from squeal.errors import InputError, SquealError
 
 
 @dataclass
@@ -137,8 +137,15 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
             n_rows_unused=sum(p.n_rows_unused for p in parts),
             rejects=pd.concat([p.rejects for p in parts], ignore_index=True)
             if any(len(p.rejects) for p in parts) else tables.empty_rejects())
-    if len(paths) == 1 and _has_site_column(paths[0]):
-        return read_site_weather(paths[0], zone_of, lenient)
+    with_site = [_has_site_column(p) for p in paths]
+    if all(with_site):
+        if len(paths) == 1:
+            return read_site_weather(paths[0], zone_of, lenient)
+        return _merged([(p, read_site_weather(p, zone_of, lenient)) for p in paths], lenient)
+    if any(with_site):
+        plain = paths[with_site.index(False)]
+        raise InputError(plain, "no 'site' column, while other --weather tables have one "
+                         "(give every site's weather as site,date,rh_percent)")
     if len(sites) != 1:
         raise InputError(paths[0], f"no 'site' column, but the passes hold {len(sites)} sites "
                          "(give site,date,rh_percent or a folder of site=<id>/ folders)")
@@ -147,6 +154,45 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
     return NetworkWeather(by_site={only: w}, source_format=w.source_format,
                           n_rows_read=w.n_rows_read, n_rows_unused=w.n_rows_unused,
                           rejects=w.rejects)
+
+
+def _merged(parts: list[tuple[Path, NetworkWeather]], lenient: bool) -> NetworkWeather:
+    """Several weather tables with a ``site`` column (e.g. one per year) as one: per site, a
+    date two tables give with different RH is a conflict (as for one site's files,
+    :func:`squeal.tables.check_daily_duplicates`); identical repeats are merged."""
+    by_site: dict[str, wx.DailyHumidity] = {}
+    extra: list = []  # lenient: the conflicting dates, one reject per table
+    for site in sorted({s for _, part in parts for s in part.by_site}):
+        mine = [(p, part.by_site[site]) for p, part in parts if site in part.by_site]
+        if len(mine) == 1:
+            by_site[site] = mine[0][1]
+            continue
+        frames = [d.days.assign(line=np.nan, file=str(p)) for p, d in mine]
+        rejects = [tuple(r) for _, d in mine for r in d.rejects.itertuples(index=False)]
+        before = len(rejects)
+        try:
+            days = tables.check_daily_duplicates(None, pd.concat(frames, ignore_index=True),
+                                                 lenient, rejects)
+        except InputError:
+            raise
+        except SquealError as err:
+            raise SquealError(f"site {site}: {err}") from None
+        extra += rejects[before:]
+        by_site[site] = wx.DailyHumidity(
+            days=days.sort_values("date")[["date", "rh_percent"]].reset_index(drop=True),
+            source_format=mine[0][1].source_format,
+            n_rows_read=sum(d.n_rows_read for _, d in mine),
+            n_rows_unused=sum(d.n_rows_unused for _, d in mine),
+            rejects=tables.rejects_table(rejects))
+    frames = [part.rejects for _, part in parts if len(part.rejects)]
+    if extra:
+        frames.append(tables.rejects_table(extra))
+    return NetworkWeather(
+        by_site=by_site,
+        source_format="+".join(sorted({part.source_format for _, part in parts})),
+        n_rows_read=sum(part.n_rows_read for _, part in parts),
+        n_rows_unused=sum(part.n_rows_unused for _, part in parts),
+        rejects=pd.concat(frames, ignore_index=True) if frames else tables.empty_rejects())
 
 
 def _has_site_column(path: Path) -> bool:
