@@ -14,8 +14,10 @@ the peak memory of the process tree (resident set, sampled every 50 ms with psut
 Goal (issue 14) at 10^8 rows: the engine within 2x the bare SQL's time and within 1.5 GB peak.
 
 The 10^9-row network (``--rows 1e9``) is not simulated afresh: it is ten copies of the 10^8-row
-network under new site ids, made of hard links (same bytes on disk, ten times the rows to
-read; after the first copy they come from the page cache). The machine is shared with other
+network's files under new site ids (ten times the bytes and rows; copies, not hard links,
+which ``squeal`` refuses when one file is reached twice in a passes folder). The copies are
+fresh in the page cache when first timed, as a 4 GB network is on a 24 GB machine after one
+read. The machine is shared with other
 jobs: timings are noisy; one run per size, each row with the commit measured and the one-minute
 load average before and after it (``load_before``, ``load_after``).
 
@@ -86,9 +88,10 @@ def measure(cmd: list[str]) -> tuple[float, float]:
 def network_of(rows: float, root: Path) -> Path:
     """The cached synthetic network of about ``rows`` rows (12 sites, 3 zones)."""
     out = root / f"bench_network_{rows:.0e}".replace("+", "")
-    if (out / "truth.json").exists():
+    if (out / "truth.json").exists() and (rows < 5e8 or json.loads(
+            (out / "truth.json").read_text()).get("copied") == "files"):
         return out
-    if rows >= 5e8:  # ten hard-linked copies of the 10^8 network under new site ids
+    if rows >= 5e8:  # ten copies of the 10^8 network's files under new site ids
         base = network_of(rows / 10, root)
         tmp = out.with_name(out.name + ".partial")
         shutil.rmtree(tmp, ignore_errors=True)
@@ -104,14 +107,14 @@ def network_of(rows: float, root: Path) -> Path:
                     target = tmp / "passes" / f"site={new}" / f.relative_to(
                         base / "passes" / f"site={site}")
                     target.parent.mkdir(parents=True, exist_ok=True)
-                    os.link(f, target)
+                    shutil.copyfile(f, target)
                 new_weather += [f"{new},{w.split(',', 1)[1]}" for w in weather[1:]
                                 if w.split(",", 1)[0] == site]
         (tmp / "sites.csv").write_text("\n".join(new_sites) + "\n")
         (tmp / "weather.csv").write_text("\n".join(new_weather) + "\n")
         truth = json.loads((base / "truth.json").read_text())
         (tmp / "truth.json").write_text(json.dumps({
-            "synthetic": True, "copies_of": str(base), "n_copies": 10,
+            "synthetic": True, "copies_of": str(base), "n_copies": 10, "copied": "files",
             "n_passes": 10 * truth["n_passes"]}) + "\n")
         tmp.rename(out)
         return out
