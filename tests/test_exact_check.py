@@ -130,3 +130,12 @@ def test_a_site_without_a_fit_is_a_miss(short_network_fit):
     del broken["sites"][0]["target"]
     with pytest.raises(SquealError, match="no target"):
         exact_check.site_rows(broken, seed=4, method="bins")
+
+
+def test_seed_table_shows_one_seed():
+    table = exact_check.seed_table(hand_frame(), seed=0)
+    assert list(table.index) == [("bins", "A"), ("bins", "B")]
+    assert list(table["β covers"]) == ["NO", "yes"] and list(table["joint covers"]) == ["NO", "NO"]
+    assert table.loc[("bins", "A"), "β"] == -1.6
+    with pytest.raises(SquealError, match="no rows at seed 9"):
+        exact_check.seed_table(hand_frame(), seed=9)

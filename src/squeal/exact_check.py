@@ -211,6 +211,25 @@ def seed_position(sites: pd.DataFrame, seed: int = 0, site: str = "S01") -> pd.D
     return frame
 
 
+def seed_table(sites: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
+    """The rows of one seed as the book shows them: per (site, method) the estimates, their
+    95 % intervals, the targets, and whether each interval (and the joint region) contains its
+    target ("yes"/"NO")."""
+    rows = sites.loc[sites["seed"] == seed]
+    if rows.empty:
+        raise SquealError(f"no rows at seed {seed}")
+    word = {True: "yes", False: "NO"}
+    out = pd.DataFrame({
+        "site": rows["site"], "method": rows["method"],
+        "α": rows["alpha"], "α from": rows["alpha_lo"], "α to": rows["alpha_hi"],
+        "α target": rows["target_alpha"],
+        "β": rows["beta"], "β from": rows["beta_lo"], "β to": rows["beta_hi"],
+        "β target": rows["target_beta"],
+        **{f"{name} covers": rows[f"{key}_covers"].astype(bool).map(word)
+           for name, key in (("α", "alpha"), ("β", "beta"), ("joint", "joint"))}})
+    return out.sort_values(["method", "site"], kind="stable").set_index(["method", "site"])
+
+
 @dataclasses.dataclass(frozen=True)
 class ExactCheck(results.Reported):
     """The issue's check over seeds (:func:`exact_check_summary`): ``to_frame()`` the pass
@@ -284,8 +303,9 @@ def load_results(path=None, pooled_path=None) -> tuple[pd.DataFrame, pd.DataFram
     CSV` under the repository, or the paths given)."""
     from squeal import paths
 
-    read = lambda p, default: pd.read_csv(p or paths.ROOT.joinpath(*default),  # noqa: E731
-                                          keep_default_na=False, na_values=[""])
-    sites = read(path, RESULTS_CSV)
-    sites["error"] = sites["error"].fillna("")
-    return sites, read(pooled_path, POOLED_RESULTS_CSV)
+    def read(path, default):
+        frame = pd.read_csv(path or paths.ROOT.joinpath(*default))
+        frame["error"] = ["" if pd.isna(v) else str(v) for v in frame["error"]]  # "" = none
+        return frame
+
+    return read(path, RESULTS_CSV), read(pooled_path, POOLED_RESULTS_CSV)
