@@ -18,6 +18,7 @@ from squeal.errors import SquealError
 def _row(seed, site, a_cov=True, b_cov=True, j_cov=True, beta=-1.2):
     return {"seed": seed, "site": site, "method": "bins", "target_alpha": 1.2,
             "target_beta": -1.2, "alpha": 1.2, "beta": beta, "alpha_se": 0.05, "beta_se": 0.1,
+            "alpha_lo": 1.1, "alpha_hi": 1.3, "beta_lo": beta - 0.2, "beta_hi": beta + 0.2,
             "alpha_covers": a_cov, "beta_covers": b_cov, "joint_covers": j_cov, "error": ""}
 
 
