@@ -216,3 +216,35 @@ def test_coverage_numbers_are_the_committed_study(glued):
     # whose persistence: without the contamination it (nearly) vanishes
     assert glued["persist_lag_one_off"] < glued["persist_lag_one_on"] / 5
     assert glued["persist_month_share_off"] > 0.98 > glued["persist_month_share_on"]
+
+
+@pytest.mark.chapter
+def test_exact_check_numbers_are_the_committed_rows(glued):
+    """The issue's check over seeds: every glued number is the committed rows' summary, and
+    what the prose says of them holds."""
+    from squeal import exact_check
+
+    sites, pooled_rows = exact_check.load_results()
+    check = exact_check.exact_check_summary(sites, pooled_rows)
+    assert glued["ex_n_seeds"] == sites["seed"].nunique() == check.last_seed - check.first_seed + 1
+    assert (glued["ex_first_seed"], glued["ex_ref_seed"]) == (0, 0)
+    for m in fitting.METHODS:
+        c = check.checks.loc[m]
+        for key in ("pass_rate", "independent_rate", "joint_pass_rate", "pooled_beta_coverage"):
+            assert glued[f"ex_{key}_{m}"] == 100 * c[key]
+            assert glued[f"ex_{key}_se_{m}"] == 100 * c[f"{key}_se"]
+        both = check.sites.loc[m, "both_coverage"]
+        assert glued[f"ex_both_min_{m}"] == 100 * both.min()
+        # a check of every site at once passes no more often than at its weakest site
+        assert glued[f"ex_pass_rate_{m}"] <= glued[f"ex_both_min_{m}"]
+        gap = c["pass_rate"] - c["independent_rate"]
+        assert (glued[f"ex_indep_word_{m}"] == "within two standard errors of") == (
+            abs(gap) <= 2 * c["pass_rate_se"])
+        p = check.position.loc[m]
+        assert glued[f"ex_ref_z_{m}"] == p["beta_z"]
+    # the issue's own command at seed 0: the bins fit misses at S01 only, as reported
+    assert glued["ex_ref_result_bins"] == "fails" and glued["ex_ref_missed_bins"] == "S01"
+    s01 = sites[(sites["seed"] == 0) & (sites["site"] == "S01") & (sites["method"] == "bins")]
+    assert round(float(s01["alpha"].iloc[0]), 3) == 1.423
+    assert round(float(s01["beta"].iloc[0]), 3) == -1.520
+    assert glued["ex_ref_dev_bins"] < 0 and glued["ex_ref_share_bins"] < 50
