@@ -248,3 +248,7 @@ def test_exact_check_numbers_are_the_committed_rows(glued):
     assert round(float(s01["alpha"].iloc[0]), 3) == 1.423
     assert round(float(s01["beta"].iloc[0]), 3) == -1.520
     assert glued["ex_ref_dev_bins"] < 0 and glued["ex_ref_share_bins"] < 50
+    # the figure's dashed lines: |distance| > 1 exactly where squeal fit reported a miss
+    distance = exact_check.interval_distance(sites, "beta")
+    assert ((distance.abs() <= 1) == sites["beta_covers"]).all()
+    assert "Figure" in glued["fig_network_exact_check"]

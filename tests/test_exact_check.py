@@ -140,3 +140,11 @@ def test_seed_table_shows_one_seed():
     assert table.loc[("bins", "A"), "β"] == -1.6
     with pytest.raises(SquealError, match="no rows at seed 9"):
         exact_check.seed_table(hand_frame(), seed=9)
+
+
+def test_interval_distance_is_beyond_one_exactly_where_the_interval_misses():
+    sites = hand_frame()
+    d = exact_check.interval_distance(sites, "beta")
+    assert d.iloc[0] == pytest.approx(-0.4 / 0.2) and d.iloc[1] == pytest.approx(0.5)
+    inside = (sites["beta_lo"] <= sites["target_beta"]) & (sites["target_beta"] <= sites["beta_hi"])
+    assert ((d.abs() <= 1) == inside).all()

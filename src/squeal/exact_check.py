@@ -211,6 +211,14 @@ def seed_position(sites: pd.DataFrame, seed: int = 0, site: str = "S01") -> pd.D
     return frame
 
 
+def interval_distance(sites: pd.DataFrame, name: str = "beta") -> pd.Series:
+    """(estimate - target) / half-width of the 95 % interval of ``name`` ("alpha" or "beta")
+    per row [-]: beyond -1 or 1 the interval misses its target (the intervals are symmetric
+    about the estimate)."""
+    half = (sites[f"{name}_hi"] - sites[f"{name}_lo"]) / 2.0
+    return (sites[name] - sites[f"target_{name}"]) / half
+
+
 def seed_table(sites: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
     """The rows of one seed as the book shows them: per (site, method) the estimates, their
     95 % intervals, the targets, and whether each interval (and the joint region) contains its
