@@ -248,6 +248,9 @@ def test_exact_check_numbers_are_the_committed_rows(glued):
     assert round(float(s01["alpha"].iloc[0]), 3) == 1.423
     assert round(float(s01["beta"].iloc[0]), 3) == -1.520
     assert glued["ex_ref_dev_bins"] < 0 and glued["ex_ref_share_bins"] < 50
+    # the pooled fit is the probit MLE whatever --method: one pooled beta per seed
+    by_method = pooled_rows.set_index(["method", "seed"])["beta"]
+    assert (by_method.loc["bins"] == by_method.loc["mle"]).all()
     # the figure's dashed lines: |distance| > 1 exactly where squeal fit reported a miss
     distance = exact_check.interval_distance(sites, "beta")
     assert ((distance.abs() <= 1) == sites["beta_covers"]).all()
