@@ -2,10 +2,11 @@
 
 Issue 14 asks that ``squeal simulate --sites 3 --out N && squeal fit --passes N/passes
 --weather N/weather.csv --sites N/sites.csv --by site --json`` "recovers each site's alpha,
-beta". At one seed that is one draw of a random event. ``benchmarks/bench_exact_check.py``
-runs the literal commands (as subprocesses of ``squeal``) at seeds 0 ... K-1 (``--seed k``:
-each seed is a new SYNTHETIC network, its sites' alpha, beta and traffic drawn too,
-:func:`squeal.network.network_sites`), with the default bins fit and with ``--method mle``,
+beta" (of eq 16, at each site). At one seed that is one draw of a random event.
+``benchmarks/bench_exact_check.py`` runs the literal commands (as subprocesses of ``squeal``)
+at seeds 0 ... K-1 (``--seed k``: each seed is a new SYNTHETIC network, its sites' alpha, beta
+and traffic drawn too, :func:`squeal.network.network_sites`), with the default bins fit and
+with ``--method mle``,
 and keeps from each JSON output one row per seed, site and method (:func:`site_rows`) and one
 per seed and method for the pooled beta (:func:`pooled_row`): the estimates, the intervals,
 the targets they should contain and the covers flags ``squeal fit`` reports itself.
