@@ -242,12 +242,21 @@ def test_exact_check_numbers_are_the_committed_rows(glued):
             abs(gap) <= 2 * c["pass_rate_se"])
         p = check.position.loc[m]
         assert glued[f"ex_ref_z_{m}"] == p["beta_z"]
+        assert glued[f"ex_ref_se_above_{m}"] == 100 * (1 - p["beta_se_share_below"])
+        assert (glued[f"ex_both_miss_{m}"], glued[f"ex_site_misses_{m}"]) == (
+            c["n_both_miss"], c["n_site_misses"])
+        assert glued[f"ex_both_miss_{m}"] > glued[f"ex_site_misses_{m}"] / 2  # "mostly"
+        cov = check.sites.loc[m]
+        within = all(((cov[f"{n}_coverage"] - fitting.CONFIDENCE).abs()
+                      <= 2 * cov[f"{n}_coverage_mc_se"]).all() for n in ("alpha", "beta"))
+        assert glued[f"ex_each_within_{m}"] == ("all" if within else "not all")
     # the issue's own command at seed 0: the bins fit misses at S01 only, as reported
     assert glued["ex_ref_result_bins"] == "fails" and glued["ex_ref_missed_bins"] == "S01"
     s01 = sites[(sites["seed"] == 0) & (sites["site"] == "S01") & (sites["method"] == "bins")]
     assert round(float(s01["alpha"].iloc[0]), 3) == 1.423
     assert round(float(s01["beta"].iloc[0]), 3) == -1.520
     assert glued["ex_ref_dev_bins"] < 0 and glued["ex_ref_share_bins"] < 50
+    assert glued["ex_ref_se_above_bins"] > 50  # "narrow as well as off-centre"
     # the pooled fit is the probit MLE whatever --method: one pooled beta per seed
     by_method = pooled_rows.set_index(["method", "seed"])["beta"]
     assert (by_method.loc["bins"] == by_method.loc["mle"]).all()

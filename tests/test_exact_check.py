@@ -41,18 +41,21 @@ def test_rates_worked_out_by_hand():
     checks = exact_check.check_rates(sites).loc["bins"]
     # the check fails at seeds 0 (A) and 1 (B): 2 of 4
     assert checks["pass_rate"] == 0.5 and checks["pass_rate_se"] == pytest.approx(0.25)
+    assert (checks["n_site_misses"], checks["n_both_miss"]) == (2, 0)
     # independent sites would pass 0.75 x 0.75; delta method: sqrt(2 x 0.75^2 x 0.1875 / 4)
     assert checks["independent_rate"] == pytest.approx(0.5625)
     assert checks["independent_rate_se"] == pytest.approx(math.sqrt(2 * 0.5625 * 0.1875 / 4))
     # both joint misses fall at seed 0: 3 of 4 pass, more than the product 0.5625
     assert checks["joint_pass_rate"] == 0.75
     assert checks["joint_independent_rate"] == pytest.approx(0.5625)
+    sites.loc[(sites["seed"] == 1) & (sites["site"] == "A"), "beta_se"] = 0.05  # t = 2 there
     pos = exact_check.seed_position(sites, seed=0, site="A").loc["bins"]
     # deviations -0.4, 0.1, -0.1, 0.0: mean -0.1, sum of squares about it 0.14, sd sqrt(0.14/3)
     assert pos["beta_deviation"] == pytest.approx(-0.4)
     assert pos["beta_deviation_sd"] == pytest.approx(math.sqrt(0.14 / 3))
     assert pos["beta_z"] == pytest.approx(-0.4 / math.sqrt(0.14 / 3))
     assert pos["beta_share_as_far"] == 0.25 and pos["beta_t"] == pytest.approx(-4.0)
+    assert pos["beta_se_share_below"] == 0.25 and pos["beta_t_share_as_far"] == 0.25
     assert not pos["check_passes"]
     assert exact_check.seed_position(sites, seed=2, site="A").loc["bins", "check_passes"]
 

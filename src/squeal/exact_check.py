@@ -153,8 +153,9 @@ def site_coverage(sites: pd.DataFrame) -> pd.DataFrame:
 
 
 def check_rates(sites: pd.DataFrame, pooled: pd.DataFrame | None = None) -> pd.DataFrame:
-    """Per method: ``n_seeds``, ``n_sites``; ``pass_rate``, the share of seeds at which every
-    site's alpha and beta intervals contain its target (the issue's check), and
+    """Per method: ``n_seeds``, ``n_sites``, ``n_site_misses`` (site-seeds whose alpha or
+    beta interval misses) and ``n_both_miss`` (both miss); ``pass_rate``, the share of seeds
+    at which every site's alpha and beta intervals contain its target (the issue's check), and
     ``independent_rate``, the product of the sites' rates of :func:`site_coverage` (what the
     pass rate would be if the sites missed independently), each with its standard error
     (``*_se``: binomial, and delta method for the product); ``joint_pass_rate`` and
@@ -166,7 +167,9 @@ def check_rates(sites: pd.DataFrame, pooled: pd.DataFrame | None = None) -> pd.D
     for method, g in sites.groupby("method", sort=False):
         seeds = g.groupby("seed")
         n, rates = seeds.ngroups, per_site.loc[method]
-        row = {"n_seeds": n, "n_sites": len(rates)}
+        a, b = g["alpha_covers"].astype(bool), g["beta_covers"].astype(bool)
+        row = {"n_seeds": n, "n_sites": len(rates), "n_site_misses": int((~(a & b)).sum()),
+               "n_both_miss": int((~a & ~b).sum())}
         for name, what in (("", "both"), ("joint_", "joint")):
             row[f"{name}pass_rate"], row[f"{name}pass_rate_se"] = _rate(
                 seeds[f"{what}_covers"].all())
@@ -179,7 +182,8 @@ def check_rates(sites: pd.DataFrame, pooled: pd.DataFrame | None = None) -> pd.D
         out[method] = row
     frame = pd.DataFrame.from_dict(out, orient="index")
     frame.index.name = "method"
-    return frame.astype({"n_seeds": int, "n_sites": int})
+    return frame.astype({"n_seeds": int, "n_sites": int, "n_site_misses": int,
+                         "n_both_miss": int})
 
 
 def seed_position(sites: pd.DataFrame, seed: int = 0, site: str = "S01") -> pd.DataFrame:
@@ -188,8 +192,10 @@ def seed_position(sites: pd.DataFrame, seed: int = 0, site: str = "S01") -> pd.D
     deviation of that deviation over the seeds at that site, each seed its own network),
     ``beta_z`` (their ratio), ``beta_share_as_far`` (share of seeds at that site whose
     |deviation| is at least as large); ``beta_t`` (deviation / the fit's own standard error)
-    with ``beta_t_share_as_far``; and whether the issue's check passes at that seed
-    (``check_passes``: every site's alpha and beta intervals contain the target)."""
+    with ``beta_t_share_as_far``; ``beta_se_share_below``, the share of seeds at that site
+    whose standard error of beta is smaller than the reference's; and whether the issue's
+    check passes at that seed (``check_passes``: every site's alpha and beta intervals contain
+    the target)."""
     sites = _checked(sites)
     out = {}
     for method, g in sites.groupby("method", sort=False):
@@ -206,6 +212,7 @@ def seed_position(sites: pd.DataFrame, seed: int = 0, site: str = "S01") -> pd.D
             "beta_deviation": d0, "beta_deviation_sd": sd, "beta_z": d0 / sd,
             "beta_share_as_far": float(np.mean(np.abs(dev) >= abs(d0))),
             "beta_t": t0, "beta_t_share_as_far": float(np.mean(np.abs(t) >= abs(t0))),
+            "beta_se_share_below": float(np.mean(at["beta_se"] < ref["beta_se"].iloc[0])),
             "check_passes": bool(g.loc[g["seed"] == seed, "both_covers"].all())}
     frame = pd.DataFrame.from_dict(out, orient="index")
     frame.index.name = "method"
