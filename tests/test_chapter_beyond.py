@@ -110,3 +110,8 @@ def test_rail_humidity_on_the_synthetic_station_is_the_librarys(glued, standin, 
     assert glued["rail_mean_p_rail"] < glued["rail_mean_p_air"]
     assert glued["rail_p_ratio_min"] <= glued["rail_p_ratio_max"] < 1
     assert "Figure" in glued["fig_rail_rh"]
+
+
+@pytest.mark.chapter
+def test_level_is_the_fits_constant(glued):
+    assert glued["ci_level"] == 100 * fitting.CONFIDENCE

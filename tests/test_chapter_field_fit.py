@@ -114,3 +114,16 @@ def test_figures_of_the_stand_in_are_marked_synthetic_inside_the_figure(glued):
     for name in ("fig_field_days", "fig_field_fit", "fig_r2_distribution"):
         assert records[name]["synthetic"] is True, name
     assert records["fig_friction_humidity"]["synthetic"] is False  # eq (14), not stand-in data
+
+
+@pytest.mark.chapter
+def test_levels_are_the_fits_constant(glued):
+    """The prose's interval level and the Monte Carlo error it quotes come from the code."""
+    from squeal import coverage
+
+    assert glued["ci_level"] == 100 * fitting.CONFIDENCE
+    n = SMALL["n_recovery"]
+    assert math.isclose(glued["coverage_mc_se"],
+                        100 * math.sqrt(fitting.CONFIDENCE * (1 - fitting.CONFIDENCE) / n))
+    table = coverage.results_table(coverage.load_results(), 3.0)
+    assert glued["network_coverage_mc_se"] == table.xs("block", level=1)["β ± [%]"].max()

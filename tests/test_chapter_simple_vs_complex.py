@@ -106,3 +106,8 @@ def test_sensitivity_and_identifiability(glued):
     assert math.isclose(glued["p_fast_dry"], p_fast[0]) and glued["p_fast_dry"] < 0.0264
     for name in ("fig_simple_model", "fig_eq16_family", "fig_sensitivity"):
         assert "Figure" in glued[name]
+
+
+@pytest.mark.chapter
+def test_level_is_the_fits_constant(glued):
+    assert glued["ci_level"] == 100 * fitting.CONFIDENCE
