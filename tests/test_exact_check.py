@@ -139,8 +139,9 @@ def test_a_site_without_a_fit_is_a_miss(short_network_fit):
 def test_seed_table_shows_one_seed():
     table = exact_check.seed_table(hand_frame(), seed=0)
     assert list(table.index) == [("bins", "A"), ("bins", "B")]
-    assert list(table["β covers"]) == ["NO", "yes"] and list(table["joint covers"]) == ["NO", "NO"]
-    assert table.loc[("bins", "A"), "β"] == -1.6
+    assert list(table["covers: α β joint"]) == ["yes NO NO", "yes yes NO"]
+    assert table.loc[("bins", "A"), "β"] == "\N{MINUS SIGN}1.600"
+    assert table.loc[("bins", "A"), "β interval"] == "[\N{MINUS SIGN}1.800, \N{MINUS SIGN}1.400]"
     with pytest.raises(SquealError, match="no rows at seed 9"):
         exact_check.seed_table(hand_frame(), seed=9)
 

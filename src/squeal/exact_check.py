@@ -227,22 +227,32 @@ def interval_distance(sites: pd.DataFrame, name: str = "beta") -> pd.Series:
     return (sites[name] - sites[f"target_{name}"]) / half
 
 
-def seed_table(sites: pd.DataFrame, seed: int = 0) -> pd.DataFrame:
-    """The rows of one seed as the book shows them: per (site, method) the estimates, their
-    95 % intervals, the targets, and whether each interval (and the joint region) contains its
-    target ("yes"/"NO")."""
+def seed_table(sites: pd.DataFrame, seed: int = 0, decimals: int = 3) -> pd.DataFrame:
+    """The rows of one seed as the book shows them, narrow enough for a page: per (method,
+    site) the estimates with their 95 % intervals as text ("[lo, hi]", ``decimals`` places), the
+    targets, and whether the intervals of alpha and beta and the joint region contain their
+    targets ("yes"/"NO", in that order)."""
     rows = sites.loc[sites["seed"] == seed]
     if rows.empty:
         raise SquealError(f"no rows at seed {seed}")
+
+    def number(x) -> str:
+        return f"{x:.{decimals}f}".replace("-", "\N{MINUS SIGN}")
+
+    def interval(name):
+        return [f"[{number(lo)}, {number(hi)}]"
+                for lo, hi in zip(rows[f"{name}_lo"], rows[f"{name}_hi"], strict=True)]
+
     word = {True: "yes", False: "NO"}
+    covers = [" ".join(word[bool(v)] for v in flags) for flags in zip(
+        rows["alpha_covers"], rows["beta_covers"], rows["joint_covers"], strict=True)]
     out = pd.DataFrame({
-        "site": rows["site"], "method": rows["method"],
-        "α": rows["alpha"], "α from": rows["alpha_lo"], "α to": rows["alpha_hi"],
-        "α target": rows["target_alpha"],
-        "β": rows["beta"], "β from": rows["beta_lo"], "β to": rows["beta_hi"],
-        "β target": rows["target_beta"],
-        **{f"{name} covers": rows[f"{key}_covers"].astype(bool).map(word)
-           for name, key in (("α", "alpha"), ("β", "beta"), ("joint", "joint"))}})
+        "method": rows["method"].to_numpy(), "site": rows["site"].to_numpy(),
+        "α": [number(v) for v in rows["alpha"]], "α interval": interval("alpha"),
+        "α target": [number(v) for v in rows["target_alpha"]],
+        "β": [number(v) for v in rows["beta"]], "β interval": interval("beta"),
+        "β target": [number(v) for v in rows["target_beta"]],
+        "covers: α β joint": covers})
     return out.sort_values(["method", "site"], kind="stable").set_index(["method", "site"])
 
 
