@@ -58,11 +58,11 @@ TIMEOUT_S = 120
 EARLIER = "an earlier output that a failed run must leave as it was\n"
 
 
-def make_base(root: Path) -> Path:
+def make_base(root: Path, n_days: int = N_DAYS, name: str = "base") -> Path:
     from squeal import network
 
-    base = root / "base"
-    network.simulate_network(base / "N", n_sites=3, seed=5, n_days=N_DAYS)
+    base = root / name
+    network.simulate_network(base / "N", n_sites=3, seed=5, n_days=n_days)
     (base / "N" / "truth.json").rename(base / "truth.json.saved")
     (base / "out").mkdir()
     (base / "out" / "days.csv").write_text(EARLIER)
@@ -1088,8 +1088,10 @@ def our_dask_processes(exclude: set[int]) -> list[psutil.Process]:
 
 def signal_cases(base: Path, scratch: Path, exclude: set[int]) -> list[dict]:
     rows = []
+    base = make_base(scratch, 730, "signals")  # 2 years: the query runs long enough to hit
     plan = {"duckdb": [(signal.SIGINT, 0.4), (signal.SIGTERM, 0.7), (signal.SIGINT, 1.0),
-                       (signal.SIGTERM, 1.3), (signal.SIGINT, 1.7)],
+                       (signal.SIGTERM, 1.3), (signal.SIGINT, 1.7), (signal.SIGTERM, 2.1),
+                       (signal.SIGINT, 2.5), (signal.SIGTERM, 3.0)],
             "dask": [(signal.SIGINT, 1.0), (signal.SIGTERM, 2.0), (signal.SIGINT, 3.0),
                      (signal.SIGTERM, 4.0), (signal.SIGTERM, 6.0)]}
     for engine, extra in (("duckdb", []), ("dask", ["--workers", "2"])):

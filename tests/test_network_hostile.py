@@ -315,3 +315,54 @@ def test_schedulers_that_cannot_serve_are_one_line(net, monkeypatch, kind):
         listener.close()
         if cluster is not None:
             cluster.close()
+
+
+def test_a_signal_during_a_duckdb_query_ends_the_run_as_interrupted():
+    """DuckDB runs Python's signal handlers while it works and turned squeal's Interrupted
+    into its own "Query interrupted" error: a Ctrl-C or SIGTERM during the network query was a
+    traceback (exit 1). Now it is the signal (exit 130/143 at the command line)."""
+    import signal
+    import threading
+
+    import duckdb
+
+    from squeal import safeio
+    from squeal.engines import aggregates
+
+    con = duckdb.connect(":memory:")
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGTERM))
+    with safeio.handle_signals():
+        timer.start()
+        with pytest.raises(safeio.Interrupted) as err:
+            aggregates.run_duckdb(con, "SELECT sum(i * i) FROM range(20000000000) t(i)",
+                                  fetch="rows")
+    timer.join()
+    con.close()
+    assert err.value.signum == signal.SIGTERM
+
+
+def test_simulate_sites_has_a_ceiling():
+    status, _, err = squeal("simulate", "--sites", "1000000000", "--out", "/nonexistent/x")
+    assert status == 2 and "more than 1000 synthetic sites" in err
+
+
+def test_a_signal_raised_in_a_finalizer_is_not_lost():
+    """A signal whose Interrupted was raised inside a __del__ was printed as 'Exception
+    ignored in ...' with a traceback, and the run went on (exit 0): it is raised again."""
+    import gc
+    import signal
+
+    from squeal import safeio
+
+    class Finalized:
+        def __del__(self):
+            raise safeio.Interrupted(signal.SIGTERM)
+
+    with safeio.handle_signals(), pytest.raises(safeio.Interrupted) as err:
+        obj = Finalized()
+        del obj
+        gc.collect()
+        import time
+
+        time.sleep(2)  # the signal comes back within 0.01 s and ends the sleep
+    assert err.value.signum == signal.SIGTERM

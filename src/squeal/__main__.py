@@ -29,10 +29,11 @@ import sys
 
 
 def _run() -> int:
-    from squeal.safeio import Interrupted, raise_interrupted
+    from squeal.safeio import Interrupted, raise_interrupted, unraisable_hook
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, raise_interrupted)
+    sys.unraisablehook = unraisable_hook(sys.unraisablehook)
     try:
         from squeal.cli import main as run
 

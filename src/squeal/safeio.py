@@ -46,15 +46,51 @@ class Interrupted(BaseException):
         return 128 + self.signum
 
 
+#: The signals :func:`raise_interrupted` turned into :class:`Interrupted`, in order (emptied
+#: by :func:`handle_signals`). A native library that runs Python's signal handlers may catch
+#: the exception and raise its own (DuckDB: "Query interrupted"); :func:`reraise_signal` then
+#: restores it.
+RECEIVED: list[int] = []
+
+
 def raise_interrupted(signum, frame):  # noqa: ARG001 (signal handler signature)
     """Signal handler: raise :class:`Interrupted`."""
+    RECEIVED.append(signum)
     raise Interrupted(signum)
+
+
+def reraise_signal() -> None:
+    """Raise :class:`Interrupted` again if a signal arrived that a native library caught and
+    turned into its own error; else return (the caller re-raises that error)."""
+    if RECEIVED:
+        raise Interrupted(RECEIVED[-1])
+
+
+def unraisable_hook(default):
+    """A ``sys.unraisablehook`` for :class:`Interrupted`: a signal whose exception was raised
+    where Python can only print and ignore it (in a ``__del__`` or a weakref callback run by
+    the garbage collector) is raised again, at the next point the main thread can take it,
+    instead of the run going on after a printed traceback; anything else goes to ``default``."""
+    def hook(unraisable) -> None:
+        if isinstance(unraisable.exc_value, Interrupted):  # sent again once the hook is left
+            import threading
+
+            threading.Timer(0.01, os.kill, (os.getpid(), unraisable.exc_value.signum)).start()
+            return
+        default(unraisable)
+    return hook
 
 
 @contextlib.contextmanager
 def handle_signals() -> Iterator[None]:
-    """Within the block, SIGINT and SIGTERM raise :class:`Interrupted` (main thread only)."""
+    """Within the block, SIGINT and SIGTERM raise :class:`Interrupted` (main thread only; also
+    when first raised in a finalizer, :func:`unraisable_hook`)."""
+    import sys
+
     previous = {}
+    RECEIVED.clear()
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = unraisable_hook(previous_hook)
     try:
         for sig in (signal.SIGINT, signal.SIGTERM):
             previous[sig] = signal.signal(sig, raise_interrupted)
@@ -63,6 +99,7 @@ def handle_signals() -> Iterator[None]:
     try:
         yield
     finally:
+        sys.unraisablehook = previous_hook
         for sig, handler in previous.items():
             signal.signal(sig, handler)
 

@@ -128,12 +128,17 @@ def run_fit_network(args) -> int:
     return 0
 
 
+#: Most sites ``squeal simulate --sites`` writes (a billion sites, each with its draws, was
+#: killed for want of memory before it wrote anything).
+MAX_SIMULATED_SITES = 1000
+
+
 def add_simulate_network_arguments(p) -> None:
     p.add_argument("--sites", type=options.positive_int, metavar="N",
                    help="write a SYNTHETIC network of N sites instead (DIR/sites.csv, "
                         "DIR/passes/site=<id>/year=<yyyy>/part-0.parquet, DIR/weather.csv "
                         "with a site column, DIR/truth.json); each site has its own zone, "
-                        "traffic, alpha and beta")
+                        f"traffic, alpha and beta (at most {MAX_SIMULATED_SITES} sites)")
 
 
 def run_simulate_network(args) -> int:
@@ -141,6 +146,9 @@ def run_simulate_network(args) -> int:
 
     if args.format != "parquet" or args.weather != "daily":
         raise SquealError("simulate: --sites writes Parquet passes and daily weather only")
+    if args.sites > MAX_SIMULATED_SITES:
+        raise SquealError(f"simulate: --sites {args.sites} is more than "
+                          f"{MAX_SIMULATED_SITES} synthetic sites")
     out = options.check_campaign_output(args)  # --seed >= 0: checked by its type
     network.simulate_network_check(out, args.force)  # refuse before simulating
     try:

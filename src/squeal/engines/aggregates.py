@@ -90,6 +90,21 @@ class FileAggregate:
     error: SquealError | None = None
 
 
+def run_duckdb(con, sql: str, fetch: str = "df"):
+    """Run a DuckDB query and fetch its result (``df``: a DataFrame, ``rows``: tuples). DuckDB
+    runs Python's signal handlers while it works and turns the :class:`~squeal.safeio.Interrupted`
+    of a SIGINT or SIGTERM into its own error ("Query interrupted"): the run then ends as
+    interrupted, not with a traceback."""
+    from squeal import safeio
+
+    try:
+        result = con.execute(sql)
+        return result.df() if fetch == "df" else result.fetchall()
+    except Exception:
+        safeio.reraise_signal()
+        raise
+
+
 def require_package(module: str, engine: str, package: str | None = None):
     """Import ``module`` for engine ``engine``; a missing package is one line (a
     :class:`SquealError`, exit 2) naming the engine and the package, not a traceback."""

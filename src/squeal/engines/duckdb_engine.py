@@ -23,7 +23,12 @@ import pyarrow.parquet as pq
 
 from squeal import network as nw
 from squeal import passes, tables
-from squeal.engines.aggregates import _GROUP_COLUMNS, FileAggregate, require_package
+from squeal.engines.aggregates import (
+    _GROUP_COLUMNS,
+    FileAggregate,
+    require_package,
+    run_duckdb,
+)
 from squeal.engines.reader import _aggregate_one
 from squeal.errors import SquealError
 
@@ -228,8 +233,8 @@ def _duckdb_site_query(con, paths: Sequence[Path], tz: str | dict, lo_ns: int, h
              f"{', filename' if by_file else ''} "
              f"FROM read_parquet({_sql_list(paths)}{', filename=true' if by_file else ''})")
     if by_file:
-        return con.execute(f"SELECT filename, {_CHECK_AGGREGATES} FROM ({inner}) "
-                           "GROUP BY filename").df()
+        return run_duckdb(con, f"SELECT filename, {_CHECK_AGGREGATES} FROM ({inner}) "
+                          "GROUP BY filename")
 
     def offset(zone: str) -> str:
         starts, offsets = zone_offsets(lo_ns, hi_ns, zone)
@@ -250,7 +255,7 @@ def _duckdb_site_query(con, paths: Sequence[Path], tz: str | dict, lo_ns: int, h
            f"var_pop(v) * count(*) AS speed_m2 "
            f"FROM (SELECT {'site, ' if by_site else ''}{day} AS day, ts, us, v, s "
            f"FROM ({inner})) GROUP BY {keys}")
-    return con.execute(sql).df()
+    return run_duckdb(con, sql)
 
 
 def _duckdb_connection(threads: int | None = None, memory_limit: str | None = None):

@@ -28,7 +28,7 @@ import pyarrow.parquet as pq
 
 from squeal import network as nw
 from squeal import tables
-from squeal.engines.aggregates import require_package
+from squeal.engines.aggregates import require_package, run_duckdb
 
 _US_PER_DAY = 86_400 * 10**6
 
@@ -121,7 +121,7 @@ def _compare(files: list[nw.PassesFile], windows) -> None:
     con = duckdb.connect(":memory:")
     try:
         con.execute("SET enable_progress_bar = false")
-        rows = con.execute(sql).fetchall()
+        rows = run_duckdb(con, sql, fetch="rows")
     except duckdb.Error:
         return  # a file DuckDB cannot read: the reader says what is wrong with it
     finally:
