@@ -1140,6 +1140,12 @@ def signal_cases(base: Path, scratch: Path, exclude: set[int]) -> list[dict]:
                          "kind": "signals", "status": proc.returncode, "problems": problems,
                          "children": len(children)})
             shutil.rmtree(ws, ignore_errors=True)
+    ours = [p.pid for p in _KEEP if isinstance(p, subprocess.Popen)]
+    for pid in [*exclude, *ours]:  # the shared cluster's and the cases' own, as they are now
+        try:
+            exclude |= {pid} | {c.pid for c in psutil.Process(pid).children(recursive=True)}
+        except psutil.NoSuchProcess:
+            pass
     left = our_dask_processes(exclude)
     rows.append({"case": "no orphan dask processes after everything", "kind": "signals",
                  "status": None, "problems": [f"{len(left)} left: {[p.pid for p in left]}"]
@@ -1245,7 +1251,7 @@ def main() -> int:
           f"{n_fail} failed")
     if args.csv:
         with open(args.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w = csv.DictWriter(f, fieldnames=list(rows[0]), extrasaction="ignore")
             w.writeheader()
             for r in rows:
                 w.writerow({**r, "problems": " ; ".join(r["problems"])})
