@@ -165,6 +165,8 @@ def test_benchmark_numbers_are_the_committed_results(glued):
     assert (generated["sites"] == glued["bench_sites"]).all()
     assert glued["bench_zones"] == min(glued["bench_sites"], len(network.NETWORK_ZONES)) == 3
     assert (bench["cpus"] == glued["bench_cpus"]).all()
+    # "all at commit X": one commit measured every row of the table
+    assert bench["commit"].nunique() == 1 and glued["bench_commit"] == bench["commit"].iloc[0]
 
 
 @pytest.mark.chapter
