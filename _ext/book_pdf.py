@@ -204,7 +204,7 @@ def build_stamp() -> str:
         if glued:
             return glued["data"]["text/plain"].strip("'\"")
     sys.path.insert(0, str(ROOT / "src"))
-    from squeal.buildinfo import build_stamp as stamp  # noqa: PLC0415
+    from squeal.book.buildinfo import build_stamp as stamp  # noqa: PLC0415
 
     return stamp()
 

@@ -18,7 +18,7 @@ What a chapter could tell apart: the preloaded modules are in ``sys.modules`` be
 them, and they sit in the garbage collector's permanent generation (``gc.freeze()``, Python's
 recipe for fork without exec: a kernel's collections neither scan nor copy them). The glued
 values and pages of the book are the same with and without it (checked on the whole book, and
-by ``tests/test_book_build.py`` on a small one).
+by ``tests/book/test_book_build.py`` on a small one).
 
 How it plugs in -- the documented extension point, a kernel provisioner:
 
@@ -77,7 +77,7 @@ ADDRESS_ENV = "SQUEAL_KERNEL_ZYGOTE"
 #: exit handlers are its own business. Not pandas: it fixes display
 #: options at import from whether it runs in a kernel (``display.max_columns`` 20 in a kernel,
 #: 0 outside one) and from stdout's encoding, so a kernel imports it itself (0.2 s).
-#: ``tests/test_fork_kernels.py`` checks that a forked kernel's state -- these libraries'
+#: ``tests/book/test_fork_kernels.py`` checks that a forked kernel's state -- these libraries'
 #: settings, environment, paths, signals -- is that of a kernel started the usual way.
 PRELOAD = ("ipykernel.kernelapp", "ipykernel.ipkernel", "numpy", "pyarrow", "pyarrow.parquet",
            "pyarrow.compute", "pyarrow.csv", "scipy.special", "scipy.stats", "scipy.optimize",

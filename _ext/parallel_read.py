@@ -18,7 +18,7 @@ This extension
   execution records; on a first build, the chapters' times in the latest cold build measured
   by ``benchmarks/bench_book.py``, ``benchmarks/results/book.csv``, and without those the
   larger source file first), so that the slowest chapter starts at once and the others fill
-  the other processes -- also in a build whose cached results (:mod:`squeal.memo`) are gone,
+  the other processes -- also in a build whose cached results (:mod:`squeal.cache.memo`) are gone,
   where the chapter that was quick last time is slow again. Only the order depends on these
   times, never what is executed.
 
@@ -233,7 +233,7 @@ def _save_times(app, exception) -> None:
             times[name] = round(float(data["runtime"]), 3)
     if times:
         # the last HISTORY execution times of each chapter, newest first: a chapter is ordered
-        # by the longest of them, so one whose results were cached last time (squeal.memo) but
+        # by the longest of them, so one whose results were cached last time (squeal.cache.memo) but
         # are not now (a cold build, changed code) is still started first
         times = merged_history(previous, times)
         _times_path(app).write_text(json.dumps(times, indent=1, sort_keys=True) + "\n")

@@ -23,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from squeal import synthetic
+from squeal.studies import campaign_files, synthetic
 
 SQUEAL = Path(sys.executable).with_name("squeal")
 TZ = "Australia/Adelaide"
@@ -50,7 +50,7 @@ def main(argv=None) -> int:
     status = 0
     with tempfile.TemporaryDirectory() as tmp:
         campaign = synthetic.simulate_campaign(seed=0, years=args.years, progress=False)
-        paths = synthetic.write_campaign(campaign, tmp, format="parquet", progress=False)
+        paths = campaign_files.write_campaign(campaign, tmp, format="parquet", progress=False)
         site = ["--passes", str(paths["passes"]), "--weather", str(paths["weather"]), "--tz", TZ]
         print(f"stand-in: {len(campaign.passes):,} passes over {len(campaign.weather)} days")
         for name in ("compare", "check-speed"):

@@ -6,7 +6,7 @@ Each repeat runs, from the repository root, ``make book`` once after ``make clea
 ``data/generated/`` removed (cold, the issue's definition: no build output, no chapter-time
 history, no stand-in campaign, no memoized results -- as on a fresh clone with the environment
 ready) and once more straight after (second: the stand-in, the memoized results of
-:mod:`squeal.memo` and the chapter-time history are reused). Every build re-executes every
+:mod:`squeal.cache.memo` and the chapter-time history are reused). Every build re-executes every
 chapter (``--all``, ``execute_notebooks: force``).
 
 Per build it records the wall time and the CPU time of the whole build (every process ``make``

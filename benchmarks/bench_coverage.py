@@ -1,16 +1,17 @@
 """Coverage study: do the fits' 95 % intervals of alpha, beta contain the target 95 % of the time?
 
-Runs :func:`squeal.coverage.network_interval_study` -- N SYNTHETIC three-year campaigns of each
+Runs :func:`squeal.studies.coverage.network_interval_study` -- N SYNTHETIC three-year campaigns of
+each
 site design of ``squeal simulate --sites 3`` (the issue-14 command's sites S01-S03), fitted by
-both methods (bins, mle) with every interval kind of :func:`squeal.fitting.fit_squeal_model`
+both methods (bins, mle) with every interval kind of :func:`squeal.stats.fitting.fit_squeal_model`
 (``block``: delete-one-block jackknife, blocks chosen from the residuals; ``month``: delete-one-
 calendar-month jackknife; ``days``: independent days; and, for the diagnosis, ``fixed<b>``:
 blocks of b days fixed in advance) -- and writes per site, method and
-interval the coverage of the target (:func:`squeal.recovery.closed_form_target`) for alpha,
-beta, the joint region (``joint``, :mod:`squeal.intervals`) and Hotelling's ellipse
+interval the coverage of the target (:func:`squeal.studies.recovery.closed_form_target`) for alpha,
+beta, the joint region (``joint``, :mod:`squeal.stats.intervals`) and Hotelling's ellipse
 (``ellipse``, for comparison), each with its Monte Carlo standard error, the median standard
 error against the spread of the estimates, and the median persistence of the day residuals
-(:func:`squeal.jackknife.persistence`) (:func:`squeal.coverage.coverage_table`).
+(:func:`squeal.stats.jackknife.persistence`) (:func:`squeal.studies.coverage.coverage_table`).
 
     .venv/bin/python benchmarks/bench_coverage.py --campaigns 1000 \
         [--results benchmarks/results/coverage.csv] [--workers 2]
@@ -19,10 +20,11 @@ The campaigns are the generator's day-level version (``synthetic.simulate_days``
 RH, friction and passes as the pass-by-pass campaign, counts drawn per day), seeds 0, 1, ...
 (site k from k N). Deterministic: the same arguments give the same table.
 
-``--pooled`` runs instead the study of the POOLED fit's beta (:func:`squeal.coverage.
+``--pooled`` runs instead the study of the POOLED fit's beta (:func:`squeal.studies.coverage.
 pooled_interval_study`: N synthetic networks of the same three site designs, each fitted by
-:func:`squeal.pooled.fit_pooled` with the block, month and days intervals, scored against
-:func:`squeal.recovery.pooled_closed_form_target`; :func:`squeal.coverage.pooled_coverage_table`):
+:func:`squeal.stats.pooled.fit_pooled` with the block, month and days intervals, scored against
+:func:`squeal.studies.recovery.pooled_closed_form_target`;
+:func:`squeal.studies.coverage.pooled_coverage_table`):
 
     .venv/bin/python benchmarks/bench_coverage.py --pooled --campaigns 2000 \
         --results benchmarks/results/coverage_pooled.csv
@@ -38,7 +40,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from squeal import coverage
+from squeal.studies import coverage
 
 
 def _one_site(args):

@@ -1,6 +1,6 @@
 """Benchmark: read + validate + aggregate 3 years of axle passes (~2.3 million rows).
 
-Times :func:`squeal.daytable.load_days` on the synthetic stand-in campaign (seed 0, 3 years)
+Times :func:`squeal.io.daytable.load_days` on the synthetic stand-in campaign (seed 0, 3 years)
 written as Parquet and as CSV, and, in the same run, a lower bound: numpy ``bincount`` over
 pre-parsed day indices (passes, squeals and speed sums per day -- the aggregation alone, with no
 reading, parsing or checking). Targets (issue 5): Parquet pipeline within 1 s and within 10x of
@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from squeal import daytable, passes, synthetic
+from squeal.io import daytable, passes
+from squeal.studies import campaign_files, synthetic
 
 TZ = "Australia/Adelaide"
 
@@ -51,9 +52,9 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = args.keep or Path(tmp)
         campaign = synthetic.simulate_campaign(seed=0, years=3, progress=False)
-        pq_paths = synthetic.write_campaign(campaign, out / "parquet", format="parquet",
+        pq_paths = campaign_files.write_campaign(campaign, out / "parquet", format="parquet",
                                             progress=False)
-        csv_paths = synthetic.write_campaign(campaign, out / "csv", format="csv",
+        csv_paths = campaign_files.write_campaign(campaign, out / "csv", format="csv",
                                              progress=False)
         n = len(campaign.passes)
         sizes = {k: p["passes"].stat().st_size / 2**20 for k, p in

@@ -24,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from squeal import synthetic
+from squeal.studies import campaign_files, synthetic
 
 SQUEAL = Path(sys.executable).with_name("squeal")
 TZ = "Australia/Adelaide"
@@ -47,7 +47,7 @@ def main(argv=None) -> int:
     status = 0
     with tempfile.TemporaryDirectory() as tmp:
         campaign = synthetic.simulate_campaign(seed=0, years=3, progress=False)
-        paths = synthetic.write_campaign(campaign, tmp, format="parquet", progress=False)
+        paths = campaign_files.write_campaign(campaign, tmp, format="parquet", progress=False)
         n = len(campaign.passes)
         for method in ("bins", "mle"):
             command = [str(SQUEAL), "fit", "--passes", str(paths["passes"]), "--weather",

@@ -1,10 +1,12 @@
 """Joint-scatter study: does the jackknife's estimated correlation of (lambda, beta) scatter as
 Hotelling's bound assumes?
 
-Runs :func:`squeal.joint_scatter.correlation_scatter` -- N SYNTHETIC three-year campaigns of each
+Runs :func:`squeal.studies.joint_scatter.correlation_scatter` -- N SYNTHETIC three-year campaigns
+of each
 site design of ``squeal simulate --sites 3`` (seeds 0, 1, ...; site k from k N), fitted by both
 methods with the default block-jackknife intervals -- and writes per site and method
-:func:`squeal.joint_scatter.scatter_summary`: the campaign-to-campaign standard deviation of the
+:func:`squeal.studies.joint_scatter.scatter_summary`: the campaign-to-campaign standard deviation
+of the
 estimated correlation of lambda_hat and beta_hat against that of a Wishart matrix on the same
 degrees of freedom.
 
@@ -23,7 +25,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from squeal import coverage, fitting, joint_scatter
+from squeal.stats import fitting
+from squeal.studies import coverage, joint_scatter
 
 
 def main(argv=None) -> int:

@@ -1,7 +1,8 @@
 """Benchmark: the per-(site, local day) table of a SYNTHETIC network at 10^7, 10^8 (and 10^9) rows.
 
 For each size it writes (once, cached under ``data/generated/``) a synthetic network of 12 sites
-in 3 zones (:func:`squeal.network.simulate_network`) and times, each in its own process, with
+in 3 zones (:func:`squeal.studies.network.simulate_network`) and times, each in its own process,
+with
 the peak memory of the process tree (resident set, sampled every 50 ms with psutil):
 
 - ``squeal days --by site --engine duckdb`` (read, check, aggregate, join weather, write the
@@ -43,7 +44,9 @@ from pathlib import Path
 
 import psutil
 
-from squeal import network, paths
+from squeal import paths
+from squeal.io import network
+from squeal.studies import network as synthetic_network
 
 N_SITES = 12
 MEAN_AXLES_PER_DAY = 1600.0  # the middle of NetworkDesign.traffic_range
@@ -121,7 +124,7 @@ def network_of(rows: float, root: Path) -> Path:
     years = rows / (N_SITES * 365.25 * MEAN_AXLES_PER_DAY)
     tmp = out.with_name(out.name + ".partial")
     shutil.rmtree(tmp, ignore_errors=True)
-    network.simulate_network(tmp, n_sites=N_SITES, seed=0, years=round(years, 3),
+    synthetic_network.simulate_network(tmp, n_sites=N_SITES, seed=0, years=round(years, 3),
                              progress=False)
     tmp.rename(out)
     return out

@@ -59,7 +59,7 @@ EARLIER = "an earlier output that a failed run must leave as it was\n"
 
 
 def make_base(root: Path, n_days: int = N_DAYS, name: str = "base") -> Path:
-    from squeal import network
+    from squeal.studies import network
 
     base = root / name
     network.simulate_network(base / "N", n_sites=3, seed=5, n_days=n_days)

@@ -3,7 +3,7 @@ and end the process without the interpreter's native teardown.
 
 Importing the command (numpy, scipy, pandas) takes a noticeable fraction of a second; a Ctrl-C in
 that time must end the run with the same one line and exit status as later on
-(:mod:`squeal.safeio`), never a traceback.
+(:mod:`squeal.io.safeio`), never a traceback.
 
 **Why** :func:`os._exit`. pyarrow's CSV and Parquet readers, its ``to_pandas`` and DuckDB start
 native thread pools that live until the process ends. When the interpreter finalizes, those
@@ -12,7 +12,7 @@ under heavy machine load this was seen to abort a finished run with ``terminate 
 an active exception`` and status -6 (SIGABRT) *after* its correct one-line error (the known
 Arrow teardown race, apache/arrow#34314). Once :func:`squeal.cli.main` has returned, every
 output is complete: every file squeal writes is written inside
-:func:`squeal.safeio.atomic_output` or :func:`~squeal.safeio.atomic_directory`, whose
+:func:`squeal.io.safeio.atomic_output` or :func:`~squeal.io.safeio.atomic_directory`, whose
 temporaries are renamed or removed before the block is left, and worker processes (DuckDB,
 Dask, process pools) are closed by their ``with`` blocks. So this entry point flushes stdout and
 stderr, runs the Python ``atexit`` handlers (library temporaries, logging), and leaves with
@@ -29,7 +29,7 @@ import sys
 
 
 def _run() -> int:
-    from squeal.safeio import Interrupted, raise_interrupted, unraisable_hook
+    from squeal.io.safeio import Interrupted, raise_interrupted, unraisable_hook
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, raise_interrupted)
@@ -50,7 +50,7 @@ def _run() -> int:
 
 def _flush(status: int) -> int:
     """Flush stdout then stderr (what interpreter shutdown would do); the status to exit with."""
-    from squeal.safeio import Interrupted
+    from squeal.io.safeio import Interrupted
 
     for stream in (sys.stdout, sys.stderr):
         try:

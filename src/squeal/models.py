@@ -7,7 +7,7 @@ This module holds the paper's *final* model, the one behind its Figure 7:
 - :func:`squeal_probability_complex` -- eqs (8), (12), (13) and (16) combined,
   P = 1/2 [1 + erf(alpha + beta mu - kappa)];
 - :func:`squeal_probability_simple` -- the simplified model of eq (9), for comparison
-  (the complex model's moments <S>, sigma_S of eqs 12-13 live in :mod:`squeal.probability`).
+  (the complex model's moments <S>, sigma_S of eqs 12-13 live in :mod:`squeal.physics.probability`).
 
 How eqs (8), (12) and (13) collapse to that form is derived in the chapter
 "Simple versus complex model". Everything here takes scalars or numpy arrays.
@@ -195,3 +195,19 @@ def squeal_probability_simple(
     mu = np.asarray(mu, dtype=float)
     z = (s_crit - damping_c) / (sd_x * SQRT2 * mu * participation_p**2) - mean_x / (SQRT2 * sd_x)
     return ndtr(SQRT2 * z)
+
+
+def threshold_speed_kmh(
+    mu,
+    alpha: float = paper_value("alpha"),
+    beta: float = paper_value("beta"),
+    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+):
+    """Speed V*(mu) = sqrt2 sigma_V (alpha + beta mu) below which a pass squeals [km/h].
+
+    With eq (16) read as exact, eq (11) gives S < 0 exactly when V < V*(mu) (for dX/dV > 0).
+
+    >>> round(float(threshold_speed_kmh(0.6)), 3)
+    9.505
+    """
+    return SQRT2 * sd_speed_kmh * (alpha + beta * np.asarray(mu, dtype=float))

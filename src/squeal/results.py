@@ -262,7 +262,7 @@ class Reported:
     shows).
 
     Each subclass declares what its ``as_dict()`` holds, so no output can carry a key the
-    others do not (``tests/test_reported.py`` checks every subclass):
+    others do not (``tests/core/test_reported.py`` checks every subclass):
 
     - :attr:`FIELDS`, one :class:`Field` per single value (a number, a text, an interval), in
       the order of ``as_dict()``; each is shown in the report as its field formats it;

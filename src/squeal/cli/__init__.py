@@ -57,7 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``squeal`` command; returns the exit status."""
-    from squeal.safeio import Interrupted, handle_signals
+    from squeal.io.safeio import Interrupted, handle_signals
 
     try:
         with handle_signals():

@@ -1,5 +1,5 @@
 """``squeal check-speed``: the complex model's speed threshold V*(H) tested on per-pass speeds
-(:mod:`squeal.speedthreshold`)."""
+(:mod:`squeal.stats.speedthreshold`)."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def add_check_speed(subparsers) -> None:
 
 
 def run_check_speed(args) -> int:
-    from squeal import site
+    from squeal.analysis import site
 
     options.refuse_network_mode(args)
     if (args.alpha is None) != (args.beta is None):

@@ -1,4 +1,4 @@
-"""``squeal compare``: rival models of the daily counts (:mod:`squeal.rivals`)."""
+"""``squeal compare``: rival models of the daily counts (:mod:`squeal.stats.rivals`)."""
 
 from __future__ import annotations
 
@@ -29,7 +29,9 @@ def add_compare(subparsers) -> None:
 
 
 def run_compare(args) -> int:
-    from squeal import daytable, rivals, site
+    from squeal.analysis import site
+    from squeal.io import daytable
+    from squeal.stats import rivals
 
     options.refuse_network_mode(args)
     options.check_site_options(args, [("--rejects", args.rejects)])

@@ -42,7 +42,7 @@ def add_rail_arguments(p) -> None:
     p.add_argument("--rail-day-excess-c", type=options.finite_float, metavar="DEGC",
                    help="with --rh-at rail: rail minus air temperature at midday [degC]; the "
                         "offset follows the sun from sunrise to sunset "
-                        "(squeal.railtemperature); your assumption, no default")
+                        "(squeal.physics.railtemperature); your assumption, no default")
     p.add_argument("--rail-night-deficit-c", type=options.finite_float, metavar="DEGC",
                    help="with --rail-day-excess-c: air minus rail temperature at night [degC] "
                         "(positive: a rail colder than the air); your assumption, no default")
@@ -54,7 +54,7 @@ def add_rail_arguments(p) -> None:
 
 def rail_temperature_assumption(args):
     """The rail-temperature assumption of ``squeal days --rh-at rail`` (None for air)."""
-    from squeal.railtemperature import RailTemperatureAssumption
+    from squeal.physics.railtemperature import RailTemperatureAssumption
 
     offset = getattr(args, "rail_offset_c", None)
     excess = getattr(args, "rail_day_excess_c", None)
@@ -86,7 +86,7 @@ def rail_temperature_assumption(args):
 
 
 def run_days(args) -> int:
-    from squeal import daytable
+    from squeal.io import daytable
 
     rail_temperature = rail_temperature_assumption(args)
     if options.network_mode(args):

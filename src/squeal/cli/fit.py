@@ -1,10 +1,10 @@
 """``squeal fit``: the paper's Figure 7 analysis on a site's own files
-(:func:`squeal.site.analyse_site`)."""
+(:func:`squeal.analysis.site.analyse_site`)."""
 
 from __future__ import annotations
 
 from squeal.cli import options, output, sites
-from squeal.jackknife import CONFIDENCE
+from squeal.stats.jackknife import CONFIDENCE
 
 
 def add_fit(subparsers) -> None:
@@ -38,7 +38,7 @@ def add_fit(subparsers) -> None:
 
 
 def run_fit(args) -> int:
-    from squeal import site
+    from squeal.analysis import site
 
     if options.network_mode(args):
         return sites.run_fit_network(args)

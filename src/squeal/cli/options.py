@@ -72,7 +72,7 @@ def iso_date(text: str):
 
 def add_site_input_arguments(p) -> None:
     """The input options shared by ``squeal days`` and ``squeal fit`` (both read through
-    :func:`squeal.daytable.load_days`, so their checks and errors are the same)."""
+    :func:`squeal.io.daytable.load_days`, so their checks and errors are the same)."""
     p.add_argument("--passes", required=True, metavar="PATH",
                    help="axle passes, CSV or Parquet (timestamp, speed_kmh, squeal)")
     p.add_argument("--weather", required=True, nargs="+", metavar="PATH",
@@ -90,7 +90,7 @@ def add_site_input_arguments(p) -> None:
 
 
 def add_network_arguments(p) -> None:
-    """Options of ``days`` and ``fit`` for a network of sites (:mod:`squeal.engines`)."""
+    """Options of ``days`` and ``fit`` for a network of sites (:mod:`squeal.io.engines`)."""
     p.add_argument("--by", choices=("site",),
                    help="one table (days) or fit (fit) per site; --passes may then be a folder "
                         "of Parquet files below site=<id>/ folders")
@@ -118,7 +118,7 @@ def add_bin_width_argument(p) -> None:
                    help="width of the relative-humidity bins [%%RH] (default: %(default)s)")
 
 
-#: ``squeal.fitting.INTERVALS`` and ``DEFAULT_INTERVAL`` (written here so that building the
+#: ``squeal.stats.fitting.INTERVALS`` and ``DEFAULT_INTERVAL`` (written here so that building the
 #: parser does not import the statistics; a test checks they agree).
 INTERVALS, DEFAULT_INTERVAL = ("block", "month", "days"), "block"
 
@@ -180,10 +180,10 @@ def check_lenient(args) -> None:
 def check_site_outputs(args, outputs, extra_inputs=()) -> None:
     """Before anything is read: refuse an output (``(option, path)`` pairs) that is an input
     (passes, weather, the campaign's truth.json), another output, or cannot be a file
-    (:func:`squeal.safeio.check_outputs`)."""
+    (:func:`squeal.io.safeio.check_outputs`)."""
     from pathlib import Path
 
-    from squeal import safeio
+    from squeal.io import safeio
 
     inputs = ([("--passes", args.passes)] + [("--weather", w) for w in args.weather]
               + list(extra_inputs))
@@ -200,7 +200,8 @@ def check_campaign_output(args):
     folder (a Path)."""
     from pathlib import Path
 
-    from squeal import safeio, synthetic
+    from squeal.io import safeio
+    from squeal.studies import synthetic
 
     if args.years > 50:
         raise SquealError(f"simulate: --years must be at most 50, got {args.years:g}")

@@ -27,7 +27,7 @@ def print_report(as_json: bool, record: dict, lines, synthetic: bool,
 def is_simulated(passes_path) -> bool:
     """A ``squeal simulate`` campaign's truth.json beside the passes (read without importing
     the generator, which is slow to import)."""
-    from squeal import manifest
+    from squeal.io import manifest
 
     return manifest.truth_beside(passes_path) is not None
 
@@ -44,7 +44,7 @@ def write_fit_plot(fit, path: str, holdout=None, synthetic: bool = False) -> Non
     if holdout is None:
         ax = plotting.plot_field_fit(fit, synthetic=synthetic)
     else:
-        from squeal import diagnostics
+        from squeal.stats import diagnostics
 
         score, test = holdout
         fig, (ax, ax_cal) = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -56,7 +56,7 @@ def write_fit_plot(fit, path: str, holdout=None, synthetic: bool = False) -> Non
         ax_cal.set_title(f"calibration: days from {score.holdout_from} on")
         if synthetic:
             plotting.mark_synthetic(ax_cal)
-    from squeal import safeio
+    from squeal.io import safeio
 
     try:
         with safeio.atomic_output(path, "wb") as f:

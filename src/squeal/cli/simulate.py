@@ -39,15 +39,15 @@ def add_simulate(subparsers) -> None:
 
 
 def run_simulate(args) -> int:
-    from squeal import synthetic
+    from squeal.studies import campaign_files, synthetic
 
     if args.sites is not None:
         return sites.run_simulate_network(args)
     out = options.check_campaign_output(args)
-    synthetic.write_campaign_check(out, args.force)  # refuse before simulating
+    campaign_files.write_campaign_check(out, args.force)  # refuse before simulating
     campaign = synthetic.simulate_campaign(seed=args.seed, years=args.years)
     try:
-        paths = synthetic.write_campaign(campaign, out, format=args.format,
+        paths = campaign_files.write_campaign(campaign, out, format=args.format,
                                          weather=args.weather, force=args.force)
     except OSError as err:
         raise SquealError(f"{args.out}: cannot write: {err.strerror or err}") from None

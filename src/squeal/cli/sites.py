@@ -1,6 +1,6 @@
 """A network of sites (``--by site``, ``--engine``, ``--sites``, ``--scheduler``,
 ``--workers``) for ``squeal days`` and ``squeal fit``, and ``squeal simulate --sites N``
-(:mod:`squeal.engines`, :mod:`squeal.network_analysis`, :mod:`squeal.network`)."""
+(:mod:`squeal.io.engines`, :mod:`squeal.analysis.network_analysis`, :mod:`squeal.io.network`)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from squeal.errors import SquealError
 
 
 def load_network(args, outputs):
-    from squeal import engines
+    from squeal.io import engines
 
     options.check_lenient(args)
     if args.sites:
@@ -80,7 +80,7 @@ def refuse_outputs_inside(what: str, folder, outputs) -> None:
 
 
 def run_days_network(args) -> int:
-    from squeal import daytable, engines
+    from squeal.io import daytable, engines
 
     net = load_network(args, [("--out", args.out), ("--rejects", args.rejects)])
     if args.by == "site":
@@ -97,7 +97,7 @@ def run_days_network(args) -> int:
 
 
 def run_fit_network(args) -> int:
-    from squeal import network_analysis
+    from squeal.analysis import network_analysis
 
     options.check_model_options(args)
     net = load_network(args, [("--rejects", args.rejects), ("--plot", args.plot)])
@@ -116,7 +116,7 @@ def run_fit_network(args) -> int:
         return 0
     if args.plot:
         raise SquealError("fit: --plot is for one site; with --by site use --json")
-    from squeal import network
+    from squeal.io import network
 
     truths = network.site_truths(args.passes) if synthetic_input else {}
     result = network_analysis.analyse_network(
@@ -142,7 +142,8 @@ def add_simulate_network_arguments(p) -> None:
 
 
 def run_simulate_network(args) -> int:
-    from squeal import network
+    from squeal.io import network
+    from squeal.studies import network as synthetic_network
 
     if args.format != "parquet" or args.weather != "daily":
         raise SquealError("simulate: --sites writes Parquet passes and daily weather only")
@@ -150,9 +151,9 @@ def run_simulate_network(args) -> int:
         raise SquealError(f"simulate: --sites {args.sites} is more than "
                           f"{MAX_SIMULATED_SITES} synthetic sites")
     out = options.check_campaign_output(args)  # --seed >= 0: checked by its type
-    network.simulate_network_check(out, args.force)  # refuse before simulating
+    synthetic_network.simulate_network_check(out, args.force)  # refuse before simulating
     try:
-        paths = network.simulate_network(out, n_sites=args.sites, seed=args.seed,
+        paths = synthetic_network.simulate_network(out, n_sites=args.sites, seed=args.seed,
                                          years=args.years, force=args.force)
     except OSError as err:
         raise SquealError(f"{args.out}: cannot write: {err.strerror or err}") from None

@@ -1,18 +1,18 @@
-"""Figures of the beyond-the-paper chapter: calibration of held-out days (squeal.diagnostics),
-RH at the rail against the air's (squeal.railhumidity)."""
+"""Figures of the beyond-the-paper chapter: calibration of held-out days (squeal.stats.diagnostics),
+RH at the rail against the air's (squeal.analysis.railhumidity)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from squeal.plotting.style import _axes, mark_synthetic
+from squeal.plotting.style import book_axes, mark_synthetic
 
 
 def plot_calibration(table, ax=None, label="held-out days"):
     """Observed against predicted daily squeal rate, one point per group of days of similar
-    predicted P (:func:`squeal.diagnostics.calibration_table`), with binomial (Wilson)
+    predicted P (:func:`squeal.stats.diagnostics.calibration_table`), with binomial (Wilson)
     intervals and the diagonal of perfect calibration."""
-    ax = _axes(ax)
+    ax = book_axes(ax)
     x = table["p_predicted"].to_numpy(float)
     y = table["p_observed"].to_numpy(float)
     err = np.vstack([y - table["ci_lo"].to_numpy(float), table["ci_hi"].to_numpy(float) - y])
@@ -27,7 +27,8 @@ def plot_calibration(table, ax=None, label="held-out days"):
 
 
 def plot_rail_humidity(study, first_day, n_days: int = 4, axes=None, synthetic: bool = False):
-    """Four panels of a :class:`squeal.railhumidity.RailHumidityStudy`, on ``axes`` (a 2 x 2
+    """Four panels of a :class:`squeal.analysis.railhumidity.RailHumidityStudy`, on ``axes`` (a 2 x
+    2
     array; a new figure if None): (a) half-hourly RH of the air and at the rail over ``n_days``
     from ``first_day``, (b) the distribution of rail minus air RH over every observation,
     (c) the daily means of both, (d) the fitted daily P(squeal) at each.

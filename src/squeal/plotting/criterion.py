@@ -1,4 +1,5 @@
-"""Figures of the probabilistic criterion (squeal.probability): Figure 4's damping densities,
+"""Figures of the probabilistic criterion (squeal.physics.probability): Figure 4's damping
+densities,
 the Monte Carlo check of eq (8), the shape of the system parameter X, and the P(H) model line
 of Figure 7 that several chapters draw."""
 
@@ -7,7 +8,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from squeal.plotting.style import _axes
+from squeal.plotting.style import book_axes
 
 
 def plot_probability_vs_humidity(rh_percent, p_squeal, ax=None, label=None, **line_kwargs):
@@ -20,7 +21,7 @@ def plot_probability_vs_humidity(rh_percent, p_squeal, ax=None, label=None, **li
     p_squeal : array_like
         Probability of squeal per axle pass [-], same shape.
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     ax.plot(np.asarray(rh_percent), np.asarray(p_squeal), label=label, **line_kwargs)
     ax.set_xlabel("Relative humidity H [%]")
     ax.set_ylabel("P(squeal per axle pass) [-]")
@@ -44,7 +45,7 @@ def plot_damping_distributions(cases, s_crit: float = 0.0, ax=None, n_points: in
     """
     from scipy import stats
 
-    ax = _axes(ax)
+    ax = book_axes(ax)
     lo = min(c["mean"] - 4 * c["sd"] for c in cases)
     hi = max(c["mean"] + 4 * c["sd"] for c in cases)
     s = np.linspace(min(lo, s_crit), max(hi, s_crit), n_points)
@@ -76,10 +77,10 @@ def plot_monte_carlo_check(table, ax=None, n_se: float = 3.0):
     Parameters
     ----------
     table : pandas.DataFrame
-        From :func:`squeal.probability.monte_carlo_check_complex` (columns ``rh_percent``,
+        From :func:`squeal.physics.probability.monte_carlo_check_complex` (columns ``rh_percent``,
         ``p_closed_form``, ``p_monte_carlo``, ``standard_error``).
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     ax.plot(table["rh_percent"], table["p_closed_form"], label="eq (8) with eqs (12)–(13)")
     ax.errorbar(table["rh_percent"], table["p_monte_carlo"], yerr=n_se * table["standard_error"],
                 fmt="o", markersize=4, capsize=3, label=f"Monte Carlo ± {n_se:g} SE")
@@ -108,7 +109,7 @@ def plot_histogram_with_normal(samples, ax=None, bins: int = 80,
     """
     from scipy import stats
 
-    ax = _axes(ax)
+    ax = book_axes(ax)
     x = np.asarray(samples, dtype=float)
     lo, hi = np.quantile(x, quantile_range)
     inside = (x >= lo) & (x <= hi)
@@ -141,7 +142,7 @@ def plot_normal_qq(samples, ax=None, max_points: int = 4000, limit: float = 5.0)
     """
     from scipy import stats
 
-    ax = _axes(ax)
+    ax = book_axes(ax)
     x = np.sort(np.asarray(samples, dtype=float))
     centre, spread = _robust_location_scale(x)
     z = (x - centre) / spread

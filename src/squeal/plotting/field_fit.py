@@ -1,4 +1,5 @@
-"""Figures of the field fit (squeal.fitting, squeal.daytable, squeal.recovery): Figure 5's
+"""Figures of the field fit (squeal.stats.fitting, squeal.io.daytable, squeal.studies.recovery):
+Figure 5's
 days, Figure 6's friction law, Figure 7's bins with the fitted and published curves, and the
 R^2 of synthetic campaigns."""
 
@@ -7,7 +8,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from squeal.plotting.style import _axes, _signed, mark_synthetic
+from squeal.plotting.style import book_axes, mark_synthetic, signed_text
 
 
 def plot_friction_vs_humidity(rh_percent, mu, ax=None, label="eq (14)", points=None,
@@ -21,7 +22,7 @@ def plot_friction_vs_humidity(rh_percent, mu, ax=None, label="eq (14)", points=N
     points : tuple of array_like, optional
         Measured (rh_percent, mu) points to draw beside the line, e.g. a source's data.
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     ax.plot(np.asarray(rh_percent), np.asarray(mu), label=label, **line_kwargs)
     if points is not None:
         ax.plot(np.asarray(points[0]), np.asarray(points[1]), "o", label=points_label)
@@ -43,12 +44,12 @@ def plot_binned_squeal_probability(bins, ax=None, label="binned daily fraction (
     Parameters
     ----------
     bins : pandas.DataFrame
-        From :func:`squeal.fitting.humidity_bins` (``rh_mean``, ``p_mean``, ``ci_lo``,
+        From :func:`squeal.stats.fitting.humidity_bins` (``rh_mean``, ``p_mean``, ``ci_lo``,
         ``ci_hi``, ``n_days``).
     synthetic : bool
         The bins come from synthetic data: mark the panel "SYNTHETIC" (:func:`mark_synthetic`).
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     if synthetic:
         mark_synthetic(ax)
     color = color or plt.rcParams["axes.prop_cycle"].by_key()["color"][0]
@@ -86,7 +87,7 @@ def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
 
     Parameters
     ----------
-    fit : squeal.fitting.SquealFit
+    fit : squeal.stats.fitting.SquealFit
         The fit to draw.
     paper_curve : bool
         Also draw P from the paper's eq (16) (alpha = 1.19, beta = -1.20, kappa from
@@ -101,12 +102,13 @@ def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
     rh = np.linspace(0.0, 100.0, n_points)
     p_fit = fit.probability(rh)
     ax.plot(rh, p_fit, label=f"fitted model ({fit.method}): "
-            f"α = {_signed(fit.alpha)}, β = {_signed(fit.beta)}")
+            f"α = {signed_text(fit.alpha)}, β = {signed_text(fit.beta)}")
     tops = [np.max(p_fit), np.nanmax(fit.bins["p_mean"])]
     if paper_curve:
         p_paper = models.squeal_probability_vs_humidity(rh)
-        ax.plot(rh, p_paper, "--", label=f"paper's eq (16): α = {_signed(paper_value('alpha'))}, "
-                f"β = {_signed(paper_value('beta'))}")
+        ax.plot(rh, p_paper, "--",
+                label=f"paper's eq (16): α = {signed_text(paper_value('alpha'))}, "
+                      f"β = {signed_text(paper_value('beta'))}")
         tops.append(np.max(p_paper))
     b = fit.bins
     narrow = b["ci_hi"] - b["p_mean"] < b["p_mean"]
@@ -123,7 +125,7 @@ def plot_humidity_and_squeal_over_time(days, axes=None, synthetic: bool = False)
     Parameters
     ----------
     days : pandas.DataFrame
-        The per-day table of :mod:`squeal.daytable` (``date``, ``rh_percent``, ``n_squeal``).
+        The per-day table of :mod:`squeal.io.daytable` (``date``, ``rh_percent``, ``n_squeal``).
     axes : pair of matplotlib Axes, optional
         Top (RH) and bottom (squeal) panels; default: a new figure with a shared date axis.
     synthetic : bool
@@ -165,7 +167,7 @@ def plot_squeal_events_vs_humidity(days, ax=None, label="one day", synthetic: bo
     synthetic : bool
         The days are synthetic: mark the panel "SYNTHETIC" (:func:`mark_synthetic`).
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     if synthetic:
         mark_synthetic(ax)
     kwargs = {"s": 6, "alpha": 0.5, "linewidths": 0} | scatter_kwargs
@@ -188,7 +190,7 @@ def plot_r2_distribution(r2_by_campaign: dict, sensitivity, r2_paper: float,
         Label -> array of R^2 (bins fit, Pearson) over synthetic campaigns, drawn as histograms
         of 1 - R^2 on a log axis (panel a).
     sensitivity : pandas.DataFrame
-        :func:`squeal.recovery.r2_scatter_sensitivity`: ``scale``, ``median``, ``p05``,
+        :func:`squeal.studies.recovery.r2_scatter_sensitivity`: ``scale``, ``median``, ``p05``,
         ``p95`` (panel b).
     r2_paper, r2_standin : float
         The paper's R^2 and the stand-in's, drawn as lines.

@@ -1,4 +1,5 @@
-"""Figures of the mechanics chapter (squeal.contact, squeal.dynamics): the paper's Figures 1-3
+"""Figures of the mechanics chapter (squeal.physics.contact, squeal.physics.dynamics): the paper's
+Figures 1-3
 (traction law, curving schematic, velocity triangle, creep/force law), the stability maps of
 eq (5), time histories and peak envelopes of nonlinear runs, and the finite-kick damping."""
 
@@ -7,7 +8,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from squeal.plotting.style import _axes
+from squeal.plotting.style import book_axes
 
 
 def plot_traction_creepage(creep, ratio, saturation_creep, ax=None, **line_kwargs):
@@ -23,7 +24,7 @@ def plot_traction_creepage(creep, ratio, saturation_creep, ax=None, **line_kwarg
     saturation_creep : float
         Creepage at which full sliding begins (point b) [-].
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     xi_mrad = 1e3 * np.asarray(creep)
     ratio = np.asarray(ratio)
     sat_mrad = 1e3 * saturation_creep
@@ -55,7 +56,7 @@ def plot_curving_schematic(ax=None, curve_radius_drawn: float = 8.0,
     a heading that crosses the rails and slide sideways. The curve is drawn far tighter than
     a real one (``curve_radius_drawn`` in units of the drawing), which exaggerates psi.
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     radius, gauge = curve_radius_drawn, gauge_drawn
     centre_of_curve = np.array([-radius, 0.0])
@@ -127,7 +128,7 @@ def plot_slip_velocity_triangle(ax=None, angle_of_attack_deg_drawn: float = 15.0
     slides sideways at V sin psi ~ V xi_0. The wheel's axial vibration adds p u' to that
     sliding velocity. Angle exaggerated for legibility.
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     psi = np.deg2rad(angle_of_attack_deg_drawn)
     v = np.array([np.cos(psi), np.sin(psi)])  # rolling velocity V along the wheel heading
@@ -177,7 +178,7 @@ def plot_creep_force_law(creep, force_n, saturation_creep, creep0, slope_n, ax=N
     trajectory : tuple of array_like, optional
         (creep, force_n) visited during a run, drawn over the law (e.g. a limit cycle).
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     xi_mrad = 1e3 * np.asarray(creep)
     q_kn = 1e-3 * np.asarray(force_n)
@@ -225,7 +226,7 @@ def plot_stability_map(x, y, growth_rate_per_s, ax=None, xlabel="", ylabel="",
     """
     from matplotlib.colors import TwoSlopeNorm
 
-    ax = _axes(ax)
+    ax = book_axes(ax)
     x = x_scale * np.asarray(x)
     rate = np.asarray(growth_rate_per_s)
     top = max(float(rate.max()), 1e-9)
@@ -261,7 +262,7 @@ def plot_time_history(response, ax=None, growth_rate_per_s=None, label=None, col
 
     Parameters
     ----------
-    response : squeal.nonlinear.ModalResponse
+    response : squeal.physics.nonlinear.ModalResponse
         The run.
     growth_rate_per_s : float, optional
         Linear prediction sigma = -S/(2m) [1/s] for the envelope.
@@ -270,7 +271,7 @@ def plot_time_history(response, ax=None, growth_rate_per_s=None, label=None, col
         median spacing of its displacement peaks), so the waveform of a run of thousands of
         cycles stays visible; the main line is drawn lighter, as the envelope it looks like.
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     t_ms = 1e3 * response.time_s
     ax.plot(t_ms, response.slip_velocity_m_s, linewidth=0.6, label=label, color=color,
             alpha=0.45 if zoom_periods else 1.0)
@@ -307,7 +308,7 @@ def plot_time_history(response, ax=None, growth_rate_per_s=None, label=None, col
 def plot_growth_rate_check(creep, linear_per_s, simulated_creep, simulated_per_s, ax=None):
     """Growth rate of the mode against nominal creepage: eq (5) as a line over ``creep``,
     the simulation as markers at ``simulated_creep`` (creepages [-], drawn in mrad)."""
-    ax = _axes(ax)
+    ax = book_axes(ax)
     ax.plot(1e3 * np.asarray(creep), linear_per_s, label="linear theory, −S/(2m) (eq 5)")
     ax.plot(1e3 * np.asarray(simulated_creep), simulated_per_s, "o", mfc="none",
             label="nonlinear simulation")
@@ -322,7 +323,7 @@ def plot_peak_envelope(response, ax=None, growth_rate_per_s=None, label=None, co
     """Displacement peaks of a run on a log scale: exponential growth or decay is a straight
     line, the limit cycle a plateau. ``growth_rate_per_s`` adds the linear prediction
     exp(sigma t) of eq (5) through the first peak."""
-    ax = _axes(ax)
+    ax = book_axes(ax)
     t_ms = 1e3 * response.peak_time_s
     peaks = 1e6 * response.peak_displacement_m
     line = ax.semilogy(t_ms, peaks, ".", markersize=3, label=label, color=color)[0]
@@ -351,7 +352,7 @@ def plot_effective_damping(curves, ax=None, linthresh=None):
     linthresh : float, optional
         If given, a symmetric-log damping axis, linear within +-``linthresh`` [N s/m].
     """
-    ax = _axes(ax)
+    ax = book_axes(ax)
     for curve in curves:
         line = ax.plot(curve["amplitude"], curve["damping"], label=curve.get("label"))[0]
         if curve.get("simulated") is not None:

@@ -3,7 +3,7 @@ the text-size record each figure carries in its PNG and the legibility rule comp
 and the SYNTHETIC mark of figures drawn from the stand-in.
 
 Every drawing function of :mod:`squeal.plotting` draws onto an ``Axes`` it is given (or a new
-one, :func:`_axes`) and returns it.
+one, :func:`book_axes`) and returns it.
 """
 
 from __future__ import annotations
@@ -146,13 +146,13 @@ def rendered_text_px(record: dict, displayed_width_px: float) -> float:
     return record["min_font_pt"] / 72.0 * record["dpi"] * scale
 
 
-def _axes(ax=None):
+def book_axes(ax=None):
     if ax is None:
         _, ax = plt.subplots()
     return ax
 
 
-def _signed(value: float, digits: int = 2) -> str:
+def signed_text(value: float, digits: int = 2) -> str:
     """A number with a typographic minus sign, as matplotlib writes tick labels."""
     return f"{value:.{digits}f}".replace("-", "\u2212")
 

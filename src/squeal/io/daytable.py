@@ -1,0 +1,302 @@
+"""The per-day table: passes, squeal events and mean humidity per local calendar day.
+
+The paper compares its model with daily counts: for each day, how many axle passes the wayside
+system saw, how many of them squealed (level above 90 dB), and the day's mean relative humidity.
+:func:`load_days` turns a user's own files (read by :mod:`squeal.io.passes` and
+:mod:`squeal.io.weather`) into that table, with an account of every row:
+
+    n_passes_read = n_passes_used + n_passes_rejected + n_passes_without_weather
+
+Errors: by default the first malformed row stops everything with one line naming the file, the
+line (for Parquet: the row, first row = 1), the column and what is wrong; the CLI turns it into
+exit status 2. With ``lenient=True`` bad rows are set aside with their reasons (see
+:func:`write_rejects`) and the rest is used.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from squeal.errors import SquealError
+from squeal.io import manifest, safeio
+from squeal.io.passes import MAX_SPEED_KMH, validated_passes
+from squeal.io.tables import EPOCH, empty_rejects
+from squeal.io.weather import read_weather
+from squeal.results import Field, Reported, Summary, field_table, field_values
+
+DAY_COLUMNS = ("date", "n_passes", "n_squeal", "rh_percent", "mean_speed_kmh")
+
+
+@dataclass
+class DayTable(Reported):
+    """The per-day table with the account of every pass read (``str()``, ``_repr_html_`` and
+    ``to_json()`` from :class:`squeal.results.Reported`).
+
+    Attributes
+    ----------
+    days : pandas.DataFrame
+        One row per local calendar day that has passes *and* weather: ``date``
+        (datetime64[ns]), ``n_passes`` (int), ``n_squeal`` (int), ``rh_percent`` (float, [%]),
+        ``mean_speed_kmh`` (float, [km/h]).
+    mean_speed_kmh, sd_speed_kmh : float
+        Mean and standard deviation (ddof = 1) of speed over the used passes [km/h].
+    n_passes_read : int
+        Data rows of the passes file.
+    n_passes_used : int
+        Valid passes on days with weather (the sum of ``days.n_passes``).
+    n_passes_rejected : int
+        Rows rejected by validation (lenient mode; 0 in strict mode).
+    n_passes_duplicate : int
+        Of those, rows equal in every field to an earlier row (their own reason).
+    n_passes_without_weather : int
+        Valid passes on days that have no weather.
+    n_days_without_weather : int
+        Days with valid passes but no weather.
+    days_without_weather : pandas.DataFrame
+        Those days: ``date`` and ``n_passes``.
+    n_weather_days : int
+        Days with a daily mean RH in the weather input.
+    weather_format : str
+        The detected weather format(s).
+    rejects : pandas.DataFrame
+        Rejected rows of passes and weather: ``file``, ``line``, ``column``, ``reason``, ``value``.
+    n_weather_rows_read : int
+        Data rows of the weather file(s).
+    n_weather_rows_unused : int
+        Weather rows read but without a usable reading (empty; BoM: a missing 9 am or 3 pm
+        reading, or a W/S/I quality flag).
+    n_weather_rows_rejected : int
+        Weather rows rejected (lenient; a date several files disagree about: one per file).
+    tz : str or None
+        The time zone that defined the local days (None: the date written in each timestamp).
+    weather_notes : tuple of str
+        The weather reader's lines for the account (e.g. the rail-temperature assumption).
+    """
+
+    days: pd.DataFrame
+    mean_speed_kmh: float
+    sd_speed_kmh: float
+    n_passes_read: int
+    n_passes_used: int
+    n_passes_rejected: int
+    n_passes_without_weather: int
+    n_days_without_weather: int
+    days_without_weather: pd.DataFrame
+    n_weather_days: int
+    weather_format: str
+    rejects: pd.DataFrame
+    n_passes_duplicate: int = 0
+    n_weather_rows_read: int = 0
+    n_weather_rows_unused: int = 0
+    n_weather_rows_rejected: int = 0
+    tz: str | None = None
+    weather_notes: tuple[str, ...] = ()
+
+    def accounting_holds(self) -> bool:
+        """True when read = used + rejected + without weather."""
+        return self.n_passes_read == (self.n_passes_used + self.n_passes_rejected
+                                      + self.n_passes_without_weather)
+
+    def as_dict(self) -> dict:
+        """The account of the rows and the speed statistics (:data:`DAY_TABLE_FIELDS`), plain
+        values (None where undefined)."""
+        return field_values(self, DAY_TABLE_FIELDS)
+
+    def summary(self) -> Summary:
+        """The account of every row read and the speed statistics, for a person
+        (:class:`squeal.results.Summary`: text, HTML, ``to_frame()``)."""
+        notes = list(self.weather_notes)
+        if self.n_days_without_weather:
+            shown = ", ".join(f"{d:%Y-%m-%d}" for d in self.days_without_weather["date"][:5])
+            more = " ..." if self.n_days_without_weather > 5 else ""
+            notes.append(f"days without weather: {shown}{more}")
+        notes.append("passes read = used + rejected + on days without weather"
+                     + ("" if self.accounting_holds() else " DOES NOT HOLD"))
+        return Summary("Per-day table", [field_table(self, DAY_TABLE_FIELDS)], notes)
+
+
+#: What a per-day table reports (``squeal days``; with a fit, ``squeal fit`` and its JSON).
+DAY_TABLE_FIELDS = (
+    Field("n_passes_read", "passes read", ",d"),
+    Field("n_passes_used", "  used", ",d"),
+    Field("n_days_used", "    on days with passes and weather", ",d",
+          get=lambda t: len(t.days)),
+    Field("n_passes_rejected", "  rejected", ",d"),
+    Field("n_passes_duplicate", "    of them duplicate rows", ",d"),
+    Field("n_passes_without_weather", "  on days without weather", ",d"),
+    Field("n_days_without_weather", "    days without weather", ",d"),
+    Field("weather_format", "weather format"),
+    Field("n_weather_rows_read", "weather rows read", ",d"),
+    Field("n_weather_rows_unused", "  without a reading", ",d"),
+    Field("n_weather_rows_rejected", "  rejected", ",d"),
+    Field("n_weather_days", "days with a daily mean RH", ",d"),
+    Field("tz", "days are local calendar days in",
+          empty="(no --tz) the date written in each timestamp"),
+    Field("mean_speed_kmh", "mean speed of used passes", ".2f", "km/h", empty="none used",
+          get=lambda t: t.mean_speed_kmh if t.n_passes_used else None),
+    Field("sd_speed_kmh", "sd of speed of used passes", ".2f", "km/h",
+          empty="undefined (fewer than 2 used passes)",
+          get=lambda t: t.sd_speed_kmh if t.n_passes_used > 1 else None),
+)
+DayTable.FIELDS = DAY_TABLE_FIELDS
+
+
+def daily_counts(day: np.ndarray, squeal: np.ndarray, speed_kmh: np.ndarray) -> pd.DataFrame:
+    """Passes, squeals and mean speed per local day, by :func:`numpy.bincount`.
+
+    Parameters
+    ----------
+    day : array of int
+        Local calendar day of each pass, days since 1970-01-01.
+    squeal : array of bool
+    speed_kmh : array of float
+        [km/h].
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``date``, ``n_passes``, ``n_squeal``, ``mean_speed_kmh``; only days with passes.
+    """
+    if day.size == 0:
+        return pd.DataFrame({c: pd.Series(dtype=float) for c in
+                             ("date", "n_passes", "n_squeal", "mean_speed_kmh")})
+    first = int(day.min())
+    index = day - first
+    n = np.bincount(index)
+    present = np.flatnonzero(n)
+    n_squeal = np.bincount(index, weights=squeal.astype(np.float64))
+    speed_sum = np.bincount(index, weights=speed_kmh)
+    return pd.DataFrame({
+        "date": (EPOCH + (present + first)).astype("datetime64[ns]"),
+        "n_passes": n[present].astype(np.int64),
+        "n_squeal": np.rint(n_squeal[present]).astype(np.int64),
+        "mean_speed_kmh": speed_sum[present] / n[present],
+    })
+
+
+def _on_days(day: np.ndarray, dates: np.ndarray) -> np.ndarray:
+    """Mask of passes whose ``day`` (days since epoch) is one of ``dates`` (datetime64)."""
+    if day.size == 0 or dates.size == 0:
+        return np.zeros(day.size, dtype=bool)
+    first = int(day.min())
+    lookup = np.zeros(int(day.max()) - first + 1, dtype=bool)
+    wanted = (dates.astype("datetime64[D]") - EPOCH).astype(np.int64) - first
+    lookup[wanted[(wanted >= 0) & (wanted < lookup.size)]] = True
+    return lookup[day - first]
+
+
+def load_days(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
+              rejects_path=None, max_speed_kmh: float = MAX_SPEED_KMH,
+              rail_temperature=None) -> DayTable:
+    """Read, validate and aggregate a field campaign into the per-day table.
+
+    Parameters
+    ----------
+    passes_path : str or Path
+        Passes file, CSV or Parquet (schema in the module docstring).
+    weather_path : str, Path or sequence of them
+        Weather file(s): daily, sub-daily, or BoM formats (detected).
+    tz : str, optional
+        IANA time zone of the site (e.g. ``"Australia/Adelaide"``): defines the local day.
+    lenient : bool
+        Set bad rows aside instead of stopping at the first one.
+    rejects_path : str or Path, optional
+        Where to write the rejected rows (CSV) -- written whenever given.
+    max_speed_kmh : float
+        Ceiling of a plausible speed [km/h]; faster rows are bad rows.
+    rail_temperature : squeal.physics.railtemperature.RailTemperatureAssumption, optional
+        Use the RH at the rail surface, with the rail's temperature from this assumption
+        (BoM half-hourly weather only; :func:`squeal.io.weather.read_bom_half_hourly`).
+
+    Returns
+    -------
+    DayTable
+    """
+    weather_paths = ([weather_path] if isinstance(weather_path, (str, Path))
+                     else list(weather_path))
+    expected_rows = manifest.verify_inputs(passes_path, weather_paths)
+    passes = validated_passes(passes_path, tz, lenient, max_speed_kmh=max_speed_kmh)
+    if expected_rows is not None and expected_rows != passes.n_read:
+        raise SquealError(f"{passes_path}: {passes.n_read} rows read but its campaign manifest "
+                          f"lists {expected_rows}")
+    weather = read_weather(weather_paths, tz, lenient, rail_temperature=rail_temperature)
+    counts = daily_counts(passes.day, passes.squeal, passes.speed_kmh)
+    rh = weather.days.set_index("date")["rh_percent"]
+    matched = counts["date"].isin(rh.index).to_numpy()
+    used = counts[matched].copy()
+    used["rh_percent"] = rh.reindex(used["date"]).to_numpy()
+    missing = counts.loc[~matched, ["date", "n_passes"]].reset_index(drop=True)
+    n_used = int(used["n_passes"].sum())
+    on_used = _on_days(passes.day, used["date"].to_numpy())
+    speeds = passes.speed_kmh[on_used]
+    mean = float(speeds.mean()) if n_used else float("nan")
+    sd = float(speeds.std(ddof=1)) if n_used > 1 else float("nan")
+    rejects = pd.DataFrame(passes.rejects, columns=empty_rejects().columns)
+    if len(weather.rejects):
+        rejects = pd.concat([rejects, weather.rejects], ignore_index=True)
+    table = DayTable(
+        days=used[list(DAY_COLUMNS)].reset_index(drop=True),
+        mean_speed_kmh=mean,
+        sd_speed_kmh=sd,
+        n_passes_read=int(passes.n_read),
+        n_passes_used=n_used,
+        n_passes_rejected=int(passes.n_read - passes.good.sum()),
+        n_passes_duplicate=int(passes.n_duplicate),
+        n_passes_without_weather=int(missing["n_passes"].sum()),
+        n_days_without_weather=len(missing),
+        days_without_weather=missing,
+        n_weather_days=len(weather.days),
+        weather_format=weather.source_format,
+        rejects=rejects,
+        n_weather_rows_read=int(weather.n_rows_read),
+        n_weather_rows_unused=int(weather.n_rows_unused),
+        n_weather_rows_rejected=len(weather.rejects),
+        tz=tz,
+        weather_notes=tuple(weather.notes),
+    )
+    if rejects_path is not None:
+        write_rejects(rejects, rejects_path)
+    return table
+
+
+def write_rejects(rejects: pd.DataFrame, path) -> None:
+    """Write rejected rows as CSV: ``file,line,column,reason,value`` (line = row for Parquet).
+
+    Atomic (:func:`squeal.io.safeio.atomic_output`): an earlier file at ``path`` is replaced only by
+    a complete new one.
+    """
+    with safeio.atomic_output(path, create_parents=True) as f:
+        rejects.to_csv(f, index=False, lineterminator="\n")
+
+
+def write_days(days: pd.DataFrame, path_or_buffer) -> None:
+    """Write the per-day table as CSV with ISO dates (``date`` as ``YYYY-MM-DD``).
+
+    A path is written atomically (:func:`squeal.io.safeio.atomic_output`). A table holding a
+    non-finite number is refused (:class:`~squeal.errors.SquealError`): no ``inf`` or ``nan``
+    ever reaches the file.
+    """
+    numbers = days.select_dtypes("number").to_numpy(dtype=float)
+    if numbers.size and not np.isfinite(numbers).all():
+        raise SquealError("the per-day table holds a non-finite number; nothing written")
+    out = days.copy()
+    out["date"] = pd.DatetimeIndex(out["date"]).strftime("%Y-%m-%d")
+    if isinstance(path_or_buffer, (str, Path)):
+        with safeio.atomic_output(path_or_buffer, create_parents=True) as f:
+            out.to_csv(f, index=False, lineterminator="\n", float_format="%.6g")
+    else:
+        out.to_csv(path_or_buffer, index=False, lineterminator="\n", float_format="%.6g")
+
+
+def days_from_csv(path_or_buffer) -> pd.DataFrame:
+    """Read back a per-day table written by :func:`write_days` (``date`` as datetime64[ns])."""
+    if isinstance(path_or_buffer, str) and "\n" in path_or_buffer:
+        path_or_buffer = io.StringIO(path_or_buffer)
+    frame = pd.read_csv(path_or_buffer)
+    frame["date"] = pd.to_datetime(frame["date"]).astype("datetime64[ns]")
+    return frame

@@ -1,0 +1,120 @@
+"""The chapter "Beyond the paper", executed with papermill at small sizes; its glued numbers are
+checked against the library run independently on the same synthetic campaigns."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from chapter_runner import run_chapter
+
+from squeal.stats import diagnostics, fitting, rivals
+from squeal.studies import synthetic
+
+SMALL = {"study_campaigns": 2, "coverage_campaigns": 3, "speed_years": 0.1,
+         "standin_days": 500}
+
+
+@pytest.fixture(scope="module")
+def glued():
+    return run_chapter("beyond", SMALL)
+
+
+@pytest.fixture(scope="module")
+def standin():
+    days = synthetic.simulate_days(seed=0, n_days=SMALL["standin_days"])
+    kappa = synthetic.truth_parameters()["kappa"]
+    return days, kappa
+
+
+@pytest.mark.chapter
+def test_likelihood_numbers_are_the_librarys(glued, standin):
+    days, kappa = standin
+    assert glued["n_days"] == len(days)
+    for method in fitting.METHODS:
+        fit = fitting.fit_squeal_model(days, kappa, method=method)
+        d = diagnostics.fit_diagnostics(fit, days)
+        assert math.isclose(glued[f"ll_{method}"], d.log_likelihood, rel_tol=1e-9)
+        assert math.isclose(glued[f"aic_{method}"], d.aic, rel_tol=1e-9)
+        assert math.isclose(glued[f"dispersion_{method}"], d.dispersion, rel_tol=1e-9)
+    # the stand-in is overdispersed, its scatter-free twin is not
+    assert glued["dispersion_mle"] > 1.5 and abs(glued["dispersion_calm"] - 1.0) < 0.25
+
+
+@pytest.mark.chapter
+def test_holdout_and_comparison_are_the_librarys(glued, standin):
+    days, kappa = standin
+    cut = rivals.default_holdout_from(days)
+    assert glued["holdout_from"] == f"{cut:%Y-%m-%d}"
+    _, score, train, _ = fitting.fit_with_holdout(days, kappa, cut, method="mle")
+    assert glued["holdout_days"] == score.n_days and glued["train_days"] == len(train)
+    assert math.isclose(glued["holdout_gain"], score.gain, rel_tol=1e-9)
+    c = rivals.compare_rivals(days, kappa, holdout_from=cut)
+    t = c.table
+    assert math.isclose(glued["daic_bb"], t.loc["complex", "aic"] - t.loc["beta_binomial", "aic"],
+                        rel_tol=1e-6)
+    assert glued["ll_diff_probit"] < 1e-6  # the complex model is a probit in H
+    assert math.isclose(glued["gamma_hat"], c.fits["curvature"].params["gamma"], rel_tol=1e-6)
+    assert glued["r2_min"] <= glued["r2_max"] <= 1.0
+    assert "Figure" in glued["fig_calibration"]
+    assert glued["verdict_bb"] == "resolved" and glued["verdict_constant"] == "resolved"
+    expected = ("resolved" if abs(t.loc["logistic", "qaic"] - t.loc["complex", "qaic"]) > 2
+                else "not resolved")
+    assert glued["verdict_logistic"] == expected
+
+
+@pytest.mark.chapter
+def test_study_shares_add_up(glued):
+    assert glued["study_campaigns"] == SMALL["study_campaigns"]
+    for key in ("standin", "calm"):
+        total = sum(glued[f"win_{key}_aic_{m}"] for m in
+                    ("complex", "constant", "logistic", "curvature", "beta_binomial"))
+        assert math.isclose(total, 100.0)
+        assert glued[f"win_{key}_aic_constant"] == 0.0
+
+
+@pytest.mark.chapter
+def test_speed_threshold_holds_by_construction(glued):
+    assert glued["share_hidden_both"] == 0.0
+    assert 0.0 <= glued["share_above"] < 20.0
+    assert glued["v_star_min"] < glued["v_star_max"]
+    assert math.isclose(glued["v_star_paper_dry"], 9.505, abs_tol=1e-3)
+
+
+@pytest.mark.chapter
+def test_friction_slope(glued):
+    # beta scales as 1/mu1: a slope 20 % steeper gives beta/1.2
+    assert math.isclose(glued["beta_slope_up"], -1.20 / 1.2, rel_tol=1e-12)
+    assert glued["v_star_spread"] < 1e-9
+    assert np.isfinite(glued["se_over_sd_standin_jackknife"])
+
+
+@pytest.mark.chapter
+def test_rail_humidity_on_the_synthetic_station_is_the_librarys(glued, standin, tmp_path):
+    from squeal.analysis import railhumidity
+    from squeal.physics import railtemperature
+    from squeal.studies import synthetic_station
+
+    days, kappa = standin
+    station = synthetic_station.write_half_hourly_file(
+        tmp_path / "station.txt", days[["date", "rh_percent"]].iloc[:365], "Australia/Adelaide",
+        seed=0)
+    study = railhumidity.rail_humidity_study(
+        station, "Australia/Adelaide", railtemperature.RailTemperatureAssumption(15.0, 2.0),
+        fitting.fit_squeal_model(days, kappa, method="mle"))
+    for key, value in study.as_dict().items():
+        assert math.isclose(glued[f"rail_{key}"], value, rel_tol=1e-9), key
+    assert glued["station_days"] == 365 and glued["rail_n_observations"] == 365 * 48
+    assert glued["station_rh_consistency"] <= 0.5 + 1e-9  # RH written to whole percent
+    # a sun-warmed rail is drier by day, a radiatively cooled one wetter at night
+    assert glued["rail_mean_day_difference"] < 0 < glued["rail_mean_night_difference"]
+    assert 0 < glued["rail_condensing_share"] < 1
+    assert glued["rail_mean_p_rail"] < glued["rail_mean_p_air"]
+    assert glued["rail_p_ratio_min"] <= glued["rail_p_ratio_max"] < 1
+    assert "Figure" in glued["fig_rail_rh"]
+
+
+@pytest.mark.chapter
+def test_level_is_the_fits_constant(glued):
+    assert glued["ci_level"] == 100 * fitting.CONFIDENCE

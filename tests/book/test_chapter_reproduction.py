@@ -1,0 +1,71 @@
+"""The chapter "Reproduction report", executed with papermill on a short stand-in campaign;
+its glued numbers are checked against the library and the paper's table."""
+
+from __future__ import annotations
+
+import math
+import tempfile
+
+import numpy as np
+import pytest
+from chapter_runner import run_chapter
+
+from squeal import models
+from squeal.analysis import site
+from squeal.paper import PAPER_PARAMETERS
+from squeal.physics import simple_complex
+from squeal.stats import fitting, jackknife, significance
+from squeal.studies import campaign_files, synthetic
+
+
+@pytest.fixture(scope="module")
+def glued():
+    return run_chapter("reproduction", {"standin_years": 1, "standin_seed": 2})
+
+
+@pytest.mark.chapter
+def test_paper_numbers_are_the_published_table(glued):
+    for name, published in PAPER_PARAMETERS.items():
+        if f"paper_{name}" in glued:
+            assert glued[f"paper_{name}"] == published.value
+    assert round(glued["kappa"], 2) == glued["paper_kappa"] == 1.84
+    assert math.isclose(glued["kappa"], 37.2 / (14.3 * math.sqrt(2)))
+    assert math.isclose(glued["passes_3y_millions"], 2100 * 365.25 * 3 / 1e6)
+    assert 2.0 < glued["passes_3y_millions"]  # "over 2 million wheel passes"
+    rh = np.linspace(0, 100, 101)
+    margin = simple_complex.fit_simple_model(rh, models.squeal_probability_vs_humidity(rh),
+                                             kappa_x=None).margin
+    assert math.isclose(glued["margin_published"], margin) and margin > 0
+
+
+@pytest.mark.chapter
+def test_standin_numbers_are_the_library_fit(glued):
+    campaign = synthetic.simulate_campaign(seed=2, years=1, progress=False)
+    with tempfile.TemporaryDirectory() as folder:
+        files = campaign_files.write_campaign(campaign, folder, progress=False)
+        analysis = site.analyse_site(files["passes"], files["weather"], tz=campaign.design.tz)
+        for m in fitting.METHODS:
+            fit = analysis.fits[m]
+            assert math.isclose(glued[f"alpha_{m}"], fit.alpha, rel_tol=1e-9)
+            assert math.isclose(glued[f"beta_{m}_hi"], fit.beta_ci[1], rel_tol=1e-9)
+            assert math.isclose(glued[f"r2_{m}"], fit.r2_pearson, rel_tol=1e-9)
+    assert math.isclose(glued["standin_passes_millions"], len(campaign.passes) / 1e6)
+    speed = campaign.passes["speed_kmh"]
+    assert math.isclose(glued["standin_mean_speed"], speed.mean(), rel_tol=1e-9)
+    assert glued["standin_threshold_db"] == 90.0
+    assert glued["standin_s_crit"] == 0.0 and glued["book_bin_width"] == 10.0
+    assert glued["r2_relation"] == ("a higher" if glued["r2_bins"] > 0.87 else "a lower")
+
+
+@pytest.mark.chapter
+def test_the_95_percent_conclusion_is_assessed(glued):
+    # R^2 = 0.87 is significant at 5 % from five bins on (t test of a Pearson correlation)
+    assert glued["min_bins_r2_paper"] == significance.min_bins_for_significant_r2(0.87) == 5
+    assert glued["corr_n_bins"] >= 5
+    assert glued["corr_p"] < 0.05 and glued["slope_p_bins"] < 0.05 and glued["slope_p_mle"] < 0.05
+    assert glued["slope_stat_bins"] < 0 and glued["slope_stat_mle"] < 0
+    # the default block jackknife: at least MIN_BLOCKS blocks, t on blocks - 1 df
+    assert glued["slope_df"] >= jackknife.MIN_BLOCKS - 1
+    # the correlation test cannot tell the model from a straight line in humidity
+    assert glued["corr_rh_r2"] > 0.9 and glued["corr_rh_p"] < 0.05
+    assert math.isclose(glued["corr_r2"], glued["r2_bins"], rel_tol=1e-9)
