@@ -4,7 +4,9 @@ SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 .DEFAULT_GOAL := help
 
-PYTHON ?= python3.11
+# The Python that .venv is built with: PYTHON if given (make setup PYTHON=python3.13), else the
+# first of python3.11, python3.12, python3.13 on PATH that runs (.ci/find-python).
+PYTHON ?=
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.stamp-setup
@@ -24,14 +26,19 @@ help:
 	@echo "make clean  remove build output and caches (keeps .venv)"
 
 # The stamp is newer than the lock file and pyproject.toml once the environment matches them.
+# Every pin installs from a wheel (--only-binary): nothing is compiled, on 3.11, 3.12 or 3.13.
 $(STAMP): requirements.lock pyproject.toml
-	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	py=$$(PYTHON='$(PYTHON)' bash .ci/find-python $(VENV)); \
+	  test -x $(BIN)/python || $$py -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade "pip==$$(sed -n 's/^pip==//p' requirements.lock)"
-	$(BIN)/python -m pip install --quiet -r requirements.lock
+	$(BIN)/python -m pip install --quiet --only-binary :all: -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	@echo "make setup: $(VENV) has $$($(BIN)/python -V)"
 	touch $@
 
+# Also when the stamp is fresh: a PYTHON= of another version than .venv's is one line, not ignored.
 setup: $(STAMP)
+	@PYTHON='$(PYTHON)' bash .ci/find-python $(VENV) >/dev/null
 
 # System needs besides Python (Debian's Chromium): installed with apt-get when run as root,
 # else one line naming the command to run, before anything else starts.

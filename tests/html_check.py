@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import unquote, urldefrag, urljoin, urlsplit
 
-from playwright.sync_api import TimeoutError as PlaywrightTimeout
-
+# Playwright is imported by the functions that drive the browser, not here: the test suite's
+# conftest and other tests read this module's constants without needing Playwright.
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -251,6 +251,8 @@ def check_pages(root: Path, base: str, mode: str, context, screenshots: Path | N
                 reports: list[PageReport], search_word: str | None = None) -> list[Problem]:
     """Visit every page of the book at ``base`` in an open Playwright browser ``context``;
     with ``search_word``, also search the book for it and expect at least one hit."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout  # noqa: PLC0415
+
     problems: list[Problem] = []
     current = {"page": "?"}
     failed_urls: list[str] = []
