@@ -353,20 +353,14 @@ def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: 
     """
     import numpy as np
 
-    from squeal.io import passes, weather
     from squeal.stats import speedthreshold
 
     if (alpha is None) != (beta is None):
         raise SquealError("give both alpha and beta, or neither (fitted)")
-    arrays = passes.validated_passes(passes_path, tz, lenient, max_speed_kmh=max_speed_kmh)
-    humid = weather.read_weather(weather_path, tz, lenient)
-    if rejects_path:
-        from squeal.io.tables import empty_rejects
-
-        rejected = pd.DataFrame(arrays.rejects, columns=empty_rejects().columns)
-        daytable.write_rejects(pd.concat([rejected, humid.rejects], ignore_index=True),
-                               rejects_path)
-    rh = speedthreshold.rh_of_each_pass(arrays.day, humid.days)
+    site = daytable.load_site(passes_path, weather_path, tz, lenient, rejects_path,
+                              max_speed_kmh)
+    arrays, days = site.passes, site.table.days
+    rh = speedthreshold.rh_of_each_pass(arrays.day, days)
     has = ~np.isnan(rh)
     if not has.any():
         raise SquealError(f"{passes_path}: no pass falls on a day with weather")
@@ -374,9 +368,6 @@ def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: 
     kappa = fitting.kappa_of_used_passes(speed.mean(), speed.std(ddof=1), str(passes_path))
     sd_speed = float(speed.std(ddof=1))
     if alpha is None:
-        days = daytable.daily_counts(arrays.day[has], squeal, speed)
-        days["rh_percent"] = speedthreshold.rh_of_each_pass(
-            (days["date"] - np.datetime64("1970-01-01")).dt.days.to_numpy(), humid.days)
         fit = fitting.fit_squeal_model(days, kappa, method="mle", mu_intercept=mu_intercept,
                                        mu_slope_per_rh_percent=mu_slope_per_rh_percent)
         alpha, beta, source = fit.alpha, fit.beta, "fitted to the daily counts (mle)"

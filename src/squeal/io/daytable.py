@@ -179,6 +179,57 @@ def daily_counts(day: np.ndarray, squeal: np.ndarray, speed_kmh: np.ndarray) -> 
     })
 
 
+@dataclass(frozen=True)
+class JoinedDays:
+    """Each local day's passes joined with that day's weather (:func:`join_weather`).
+
+    Attributes
+    ----------
+    days : pandas.DataFrame
+        The days with passes and weather: every column of the counts, plus ``rh_percent``.
+    missing : pandas.DataFrame
+        ``date`` and ``n_passes`` of the days with passes but no weather.
+    matched : numpy.ndarray
+        Boolean mask over the rows of the counts: the day has weather.
+    """
+
+    days: pd.DataFrame
+    missing: pd.DataFrame
+    matched: np.ndarray
+
+
+def join_weather(counts: pd.DataFrame, weather_days: pd.DataFrame) -> JoinedDays:
+    """The per-day join of every read path (one site, the network engines, the speed check):
+    each day's passes with that day's mean relative humidity.
+
+    Parameters
+    ----------
+    counts : pandas.DataFrame
+        One row per local day with passes: ``date`` (datetime64) and ``n_passes``, and any other
+        per-day columns (kept).
+    weather_days : pandas.DataFrame
+        ``date`` and ``rh_percent`` [%], one row per local day.
+
+    Returns
+    -------
+    JoinedDays
+
+    >>> counts = pd.DataFrame({"date": pd.to_datetime(["2020-01-01", "2020-01-02"]),
+    ...                        "n_passes": [3, 4]})
+    >>> weather = pd.DataFrame({"date": pd.to_datetime(["2020-01-02"]), "rh_percent": [55.0]})
+    >>> j = join_weather(counts, weather)
+    >>> j.days[["n_passes", "rh_percent"]].values.tolist(), j.missing["n_passes"].tolist()
+    ([[4.0, 55.0]], [3])
+    """
+    rh = weather_days.set_index("date")["rh_percent"]
+    matched = pd.Index(counts["date"]).isin(rh.index)
+    days = counts[matched].copy()
+    days["rh_percent"] = rh.reindex(days["date"]).to_numpy(float)
+    missing = counts.loc[~matched, ["date", "n_passes"]].reset_index(drop=True)
+    return JoinedDays(days=days.reset_index(drop=True), missing=missing,
+                      matched=np.asarray(matched, dtype=bool))
+
+
 def _on_days(day: np.ndarray, dates: np.ndarray) -> np.ndarray:
     """Mask of passes whose ``day`` (days since epoch) is one of ``dates`` (datetime64)."""
     if day.size == 0 or dates.size == 0:
@@ -193,7 +244,34 @@ def _on_days(day: np.ndarray, dates: np.ndarray) -> np.ndarray:
 def load_days(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
               rejects_path=None, max_speed_kmh: float = MAX_SPEED_KMH,
               rail_temperature=None) -> DayTable:
-    """Read, validate and aggregate a field campaign into the per-day table.
+    """Read, validate and aggregate a field campaign into the per-day table (the ``table`` of
+    :func:`load_site`, with the same parameters)."""
+    return load_site(passes_path, weather_path, tz, lenient, rejects_path, max_speed_kmh,
+                     rail_temperature).table
+
+
+@dataclass(frozen=True)
+class SiteData:
+    """A site read once: the per-day table and the validated passes behind it.
+
+    Attributes
+    ----------
+    table : DayTable
+    passes : squeal.io.passes.PassArrays
+        Every valid pass (``day``, ``speed_kmh``, ``squeal``), for pass-level analyses.
+    """
+
+    table: DayTable
+    passes: object
+
+
+def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
+              rejects_path=None, max_speed_kmh: float = MAX_SPEED_KMH,
+              rail_temperature=None) -> SiteData:
+    """Read, validate and aggregate a field campaign into the per-day table, keeping the passes.
+
+    The one read path of a site: the manifest check (:func:`squeal.io.manifest.verify_inputs`),
+    the passes and weather readers, and the per-day join (:func:`join_weather`).
 
     Parameters
     ----------
@@ -215,7 +293,7 @@ def load_days(passes_path, weather_path, tz: str | None = None, lenient: bool = 
 
     Returns
     -------
-    DayTable
+    SiteData
     """
     weather_paths = ([weather_path] if isinstance(weather_path, (str, Path))
                      else list(weather_path))
@@ -225,12 +303,9 @@ def load_days(passes_path, weather_path, tz: str | None = None, lenient: bool = 
         raise SquealError(f"{passes_path}: {passes.n_read} rows read but its campaign manifest "
                           f"lists {expected_rows}")
     weather = read_weather(weather_paths, tz, lenient, rail_temperature=rail_temperature)
-    counts = daily_counts(passes.day, passes.squeal, passes.speed_kmh)
-    rh = weather.days.set_index("date")["rh_percent"]
-    matched = counts["date"].isin(rh.index).to_numpy()
-    used = counts[matched].copy()
-    used["rh_percent"] = rh.reindex(used["date"]).to_numpy()
-    missing = counts.loc[~matched, ["date", "n_passes"]].reset_index(drop=True)
+    joined = join_weather(daily_counts(passes.day, passes.squeal, passes.speed_kmh),
+                          weather.days)
+    used, missing = joined.days, joined.missing
     n_used = int(used["n_passes"].sum())
     on_used = _on_days(passes.day, used["date"].to_numpy())
     speeds = passes.speed_kmh[on_used]
@@ -261,7 +336,7 @@ def load_days(passes_path, weather_path, tz: str | None = None, lenient: bool = 
     )
     if rejects_path is not None:
         write_rejects(rejects, rejects_path)
-    return table
+    return SiteData(table=table, passes=passes)
 
 
 def write_rejects(rejects: pd.DataFrame, path) -> None:

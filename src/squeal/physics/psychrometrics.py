@@ -24,9 +24,9 @@ public implementations citing the paper give; no primary or authoritative text s
 at hand. It is labelled here as quoted, not checked. Below 0 degC the formula is over
 supercooled water, not ice (the convention of station RH).
 
-Tested (``tests/physics/test_psychrometrics.py``) against the vapour pressure of water tabulated in the
-CRC Handbook of Chemistry and Physics, 73rd edition (1992-93), 0-50 degC, and that table itself
-against the IAPWS-IF97 saturation-pressure equation (IAPWS R7-97, region 4; checked there on
+Tested (``tests/physics/test_psychrometrics.py``) against the vapour pressure of water tabulated
+in the CRC Handbook of Chemistry and Physics, 73rd edition (1992-93), 0-50 degC, and that table
+itself against the IAPWS-IF97 saturation-pressure equation (IAPWS R7-97, region 4; checked there on
 IF97's own published check values): the table agrees with IF97 to 0.06 %, the Magnus form to
 0.3 % from 0 to 50 degC. Below 0 degC nothing tabulated was at hand, so the form is not tested
 there against a table.

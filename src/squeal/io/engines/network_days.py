@@ -220,20 +220,18 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
         mine = [a for a in aggregates if a.site == s]
         groups = combine_groups([a.groups for a in mine])
         w = weather.by_site.get(s)
-        rh = (w.days.set_index("date")["rh_percent"] if w is not None
-              else pd.Series(dtype=float, index=pd.DatetimeIndex([], dtype="datetime64[ns]")))
-        dates = (tables.EPOCH + groups["day"].to_numpy()).astype("datetime64[ns]")
-        matched = pd.Index(dates).isin(rh.index)
-        used = groups[matched]
-        mean, sd = speed_moments(used)
-        days = pd.DataFrame({
-            "date": dates[matched], "n_passes": used["n"].to_numpy(np.int64),
-            "n_squeal": used["n_squeal"].to_numpy(np.int64),
-            "rh_percent": rh.reindex(dates[matched]).to_numpy(float),
-            "mean_speed_kmh": (used["speed_sum"] / used["n"]).to_numpy(float),
+        weather_days = (w.days if w is not None else pd.DataFrame(
+            {"date": pd.DatetimeIndex([], dtype="datetime64[ns]"), "rh_percent": []}))
+        counts = pd.DataFrame({
+            "date": (tables.EPOCH + groups["day"].to_numpy()).astype("datetime64[ns]"),
+            "n_passes": groups["n"].to_numpy(np.int64),
+            "n_squeal": groups["n_squeal"].to_numpy(np.int64),
+            "mean_speed_kmh": (groups["speed_sum"] / groups["n"]).to_numpy(float),
         })
-        missing = pd.DataFrame({"date": dates[~matched],
-                                "n_passes": groups["n"].to_numpy(np.int64)[~matched]})
+        joined = daytable.join_weather(counts, weather_days)
+        mean, sd = speed_moments(groups[joined.matched])
+        days = joined.days[list(daytable.DAY_COLUMNS)]
+        missing = joined.missing
         n_read = sum(a.n_read for a in mine)
         n_good = sum(a.n_good for a in mine)
         site_rejects = [r for a in mine for r in a.rejects]
