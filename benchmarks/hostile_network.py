@@ -871,7 +871,7 @@ def _(ws):
     return fit_args(ws)
 
 
-@case("fit: --plot with --by site", "fit", expect="refuse", outputs=())
+@case("fit: --plot with --by site", "fit", expect="ok", outputs=("out/x.png",))
 def _(ws):
     return fit_args(ws, "--plot", ws / "out/x.png")
 

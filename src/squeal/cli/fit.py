@@ -32,7 +32,8 @@ def add_fit(subparsers) -> None:
     options.add_interval_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FIG.png", help="write a Figure-7-style plot to this file "
-                   "(with --holdout-from, beside it the calibration of the held-out days)")
+                   "(with --holdout-from, beside it the calibration of the held-out days; "
+                   "with --by site, one panel per site and the pooled beta)")
     options.add_holdout_argument(p)
     p.set_defaults(func=run_fit)
 
@@ -40,11 +41,11 @@ def add_fit(subparsers) -> None:
 def run_fit(args) -> int:
     from squeal.analysis import site
 
+    if args.plot:
+        output.plot_format(args.plot)
     if options.network_mode(args):
         return sites.run_fit_network(args)
     options.check_site_options(args, [("--rejects", args.rejects), ("--plot", args.plot)])
-    if args.plot:
-        output.plot_format(args.plot)
     analysis = site.analyse_site(args.passes, args.weather, methods=(args.method,), tz=args.tz,
                                  lenient=args.lenient, rejects_path=args.rejects,
                                  bin_width_percent=args.bin_width, mu_intercept=args.mu0,
@@ -53,8 +54,7 @@ def run_fit(args) -> int:
                                  max_speed_kmh=args.max_speed_kmh, interval=args.interval)
     result = analysis[args.method]
     if args.plot:
-        holdout = None if result.holdout is None else (result.holdout, result.holdout_days)
-        output.write_fit_plot(result.fit, args.plot, holdout,
-                        synthetic=output.is_simulated(args.passes))
+        output.write_fit_plot(result, args.plot, output.site_name(args.passes),
+                              synthetic=output.is_simulated(args.passes))
     print(result.to_json() if args.json else result.summary())
     return 0

@@ -32,7 +32,41 @@ def is_simulated(passes_path) -> bool:
     return manifest.truth_beside(passes_path) is not None
 
 
-def write_fit_plot(fit, path: str, holdout=None, synthetic: bool = False) -> None:
+def site_name(passes) -> str:
+    """The name a one-site figure or report gives a site read from files: the passes path as
+    given (the first of several, with how many more)."""
+    paths = [passes] if isinstance(passes, (str, bytes)) or not hasattr(passes, "__iter__") \
+        else list(passes)
+    first = str(paths[0]) if paths else "?"
+    return first if len(paths) <= 1 else f"{first} and {len(paths) - 1} more"
+
+
+def write_fit_plot(site_fit, path: str, site: str, synthetic: bool = False) -> None:
+    """``squeal fit --plot``: the Figure 7 analogue of one site (a
+    :class:`squeal.analysis.site.SiteFit`, :func:`squeal.plotting.plot_site_fit`), titled
+    ``site``; with held-out days, beside it the calibration of those days
+    (:func:`squeal.plotting.plot_holdout_calibration`)."""
+    plt, plotting = _pyplot()
+    if site_fit.holdout is None:
+        ax = plotting.plot_site_fit(site_fit, site=site, synthetic=synthetic)
+    else:
+        score = site_fit.holdout
+        fig, (ax, ax_cal) = plt.subplots(1, 2, figsize=(12, 4.6))
+        plotting.plot_site_fit(site_fit, ax=ax, synthetic=synthetic)
+        ax.set_title(f"{site}: fit of the days before {score.holdout_from}")
+        plotting.plot_holdout_calibration(site_fit, ax=ax_cal, synthetic=synthetic)
+        ax_cal.set_title(f"{site}: calibration, days from {score.holdout_from} on")
+    save_figure(ax.figure, path)
+
+
+def write_network_plot(network_fit, path: str, synthetic: bool = False) -> None:
+    """``squeal fit --by site --plot``: one panel per site and the pooled beta
+    (:func:`squeal.plotting.plot_network_fit`)."""
+    _, plotting = _pyplot()
+    save_figure(plotting.plot_network_fit(network_fit, synthetic=synthetic), path)
+
+
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -41,33 +75,27 @@ def write_fit_plot(fit, path: str, holdout=None, synthetic: bool = False) -> Non
     from squeal import plotting
 
     plotting.use_book_style()
-    if holdout is None:
-        ax = plotting.plot_field_fit(fit, synthetic=synthetic)
-    else:
-        from squeal.stats import diagnostics
+    return plt, plotting
 
-        score, test = holdout
-        fig, (ax, ax_cal) = plt.subplots(1, 2, figsize=(11, 4.2))
-        plotting.plot_field_fit(fit, ax=ax, synthetic=synthetic)
-        ax.set_title(f"fit: days before {score.holdout_from}")
-        table = diagnostics.calibration_table(test, diagnostics.fit_probability(fit, test))
-        plotting.plot_calibration(table, ax=ax_cal,
-                                  label=f"{score.n_days} held-out days, groups of similar P")
-        ax_cal.set_title(f"calibration: days from {score.holdout_from} on")
-        if synthetic:
-            plotting.mark_synthetic(ax_cal)
+
+def save_figure(fig, path: str) -> None:
+    """Write ``fig`` to ``path`` atomically, in the format its suffix names (a PNG with the
+    book's text-size record), and close it."""
+    import matplotlib.pyplot as plt
+
+    from squeal import plotting
     from squeal.io import safeio
 
     try:
         with safeio.atomic_output(path, "wb") as f:
             if plot_format(path) == "png":  # with the figure's text-size record
-                f.write(plotting.figure_png(ax.figure, dpi=plt.rcParams["savefig.dpi"])[0])
+                f.write(plotting.figure_png(fig, dpi=plt.rcParams["savefig.dpi"])[0])
             else:
-                ax.figure.savefig(f, format=plot_format(path), bbox_inches="tight")
+                fig.savefig(f, format=plot_format(path), bbox_inches="tight")
     except ValueError as err:
         raise SquealError(f"{path}: cannot write the plot: {err}") from None
     finally:
-        plt.close(ax.figure)
+        plt.close(fig)
 
 
 def plot_format(path: str) -> str:

@@ -109,23 +109,36 @@ def run_fit_network(args) -> int:
         (site, table), = net.sites.items()
         fit = network_analysis.fit_one_site(table, str(args.passes), **fit_options)
         if args.plot:
-            output.write_fit_plot(fit.fit, args.plot, synthetic=synthetic_input)
+            output.write_fit_plot(fit, args.plot, site, synthetic=synthetic_input)
         out = fit.as_dict()
         out["synthetic_input"] = synthetic_input
         output.print_report(args.json, out, [fit.summary()], synthetic_input)
         return 0
     if args.plot:
-        raise SquealError("fit: --plot is for one site; with --by site use --json")
+        check_plot_sites(net)
     from squeal.io import network
 
     truths = network.site_truths(args.passes) if synthetic_input else {}
     result = network_analysis.analyse_network(
         net, truths=truths, pooled_truth=network.pooled_truth(args.passes) if synthetic_input
         else None, **fit_options)
+    if args.plot:
+        output.write_network_plot(result, args.plot, synthetic=synthetic_input)
     out = result.as_dict()
     out["synthetic_input"] = synthetic_input
     output.print_report(args.json, out, [result.summary()], synthetic_input)
     return 0
+
+
+def check_plot_sites(net) -> None:
+    """``--plot`` with ``--by site`` draws a panel per site: at most
+    :data:`squeal.plotting.network.MAX_PLOT_SITES` (refused before any site is fitted)."""
+    from squeal.plotting.network import MAX_PLOT_SITES
+
+    if len(net.sites) > MAX_PLOT_SITES:
+        raise SquealError(f"fit: --plot draws one panel per site, at most {MAX_PLOT_SITES}; "
+                          f"these passes hold {len(net.sites)} sites (use --json, or fit a "
+                          "subset of the sites)")
 
 
 #: Most sites ``squeal simulate --sites`` writes (a billion sites, each with its draws, was

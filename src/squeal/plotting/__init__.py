@@ -13,6 +13,7 @@ family of figures; every public name is importable from here (``squeal.plotting.
 - :mod:`squeal.plotting.criterion` -- the probabilistic criterion (Figure 4, Monte Carlo, the
   shape of X, the P(H) line);
 - :mod:`squeal.plotting.field_fit` -- the field fit (Figures 5-7, R^2 of campaigns);
+- :mod:`squeal.plotting.network` -- a network fit (a panel per site, the pooled beta);
 - :mod:`squeal.plotting.beyond` -- beyond the paper (calibration, RH at the rail).
 """
 
@@ -28,8 +29,10 @@ from squeal.plotting.field_fit import (
     plot_binned_squeal_probability,
     plot_field_fit,
     plot_friction_vs_humidity,
+    plot_holdout_calibration,
     plot_humidity_and_squeal_over_time,
     plot_r2_distribution,
+    plot_site_fit,
     plot_squeal_events_vs_humidity,
 )
 from squeal.plotting.mechanics import (
@@ -43,6 +46,7 @@ from squeal.plotting.mechanics import (
     plot_time_history,
     plot_traction_creepage,
 )
+from squeal.plotting.network import MAX_PLOT_SITES, plot_network_fit, plot_pooled_beta
 from squeal.plotting.style import (
     BOOK_COLUMN_PX,
     MIN_TEXT_PX,
@@ -62,6 +66,7 @@ from squeal.plotting.tables import book_table
 
 __all__ = [
     "BOOK_COLUMN_PX",
+    "MAX_PLOT_SITES",
     "MIN_TEXT_PX",
     "PNG_TEXT_KEY",
     "STYLE",
@@ -81,13 +86,17 @@ __all__ = [
     "plot_field_fit",
     "plot_friction_vs_humidity",
     "plot_growth_rate_check",
+    "plot_holdout_calibration",
     "plot_histogram_with_normal",
     "plot_humidity_and_squeal_over_time",
     "plot_monte_carlo_check",
+    "plot_network_fit",
     "plot_normal_qq",
     "plot_peak_envelope",
+    "plot_pooled_beta",
     "plot_probability_vs_humidity",
     "plot_r2_distribution",
+    "plot_site_fit",
     "plot_slip_velocity_triangle",
     "plot_squeal_events_vs_humidity",
     "plot_stability_map",

@@ -10,8 +10,9 @@ from squeal.plotting.style import book_axes, mark_synthetic
 
 def plot_calibration(table, ax=None, label="held-out days"):
     """Observed against predicted daily squeal rate, one point per group of days of similar
-    predicted P (:func:`squeal.stats.diagnostics.calibration_table`), with binomial (Wilson)
-    intervals and the diagonal of perfect calibration."""
+    predicted P (:func:`squeal.stats.diagnostics.calibration_table`), with the table's intervals
+    (binomial Wilson, or quasi-binomial at a dispersion) and the diagonal of perfect
+    calibration."""
     ax = book_axes(ax)
     x = table["p_predicted"].to_numpy(float)
     y = table["p_observed"].to_numpy(float)

@@ -78,9 +78,10 @@ def plot_binned_squeal_probability(bins, ax=None, label="binned daily fraction (
 
 
 def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
-                   synthetic: bool = False):
+                   synthetic: bool = False, site: str | None = None,
+                   paper_speeds_kmh: tuple[float, float] | None = None):
     """A Figure-7-style plot: bin means with 95 % intervals, the fitted model and, for
-    reference, the paper's published curve (eqs 14-16 with its own site's constants).
+    reference, the paper's published curve (eqs 14-16).
 
     The vertical range is set by the curves, the bin means and the intervals narrower than
     their mean; wider intervals (bins of very few days) run off the top.
@@ -90,10 +91,15 @@ def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
     fit : squeal.stats.fitting.SquealFit
         The fit to draw.
     paper_curve : bool
-        Also draw P from the paper's eq (16) (alpha = 1.19, beta = -1.20, kappa from
-        37.2 and 14.3 km/h).
+        Also draw P from the paper's eq (16) (alpha = 1.19, beta = -1.20, the paper's eq 14).
     synthetic : bool
         The fit is of synthetic data: mark the panel "SYNTHETIC" (:func:`mark_synthetic`).
+    site : str, optional
+        The site's name, the panel's title.
+    paper_speeds_kmh : (float, float), optional
+        Mean and sd of the speeds [km/h] at which the paper's curve is drawn (kappa of eq 15):
+        the site's own passes for a site's figure (:func:`plot_site_fit`); default the
+        paper's (37.2 and 14.3 km/h). The legend says which.
     """
     from squeal import models
     from squeal.paper import paper_value
@@ -105,17 +111,75 @@ def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
             f"α = {signed_text(fit.alpha)}, β = {signed_text(fit.beta)}")
     tops = [np.max(p_fit), np.nanmax(fit.bins["p_mean"])]
     if paper_curve:
-        p_paper = models.squeal_probability_vs_humidity(rh)
+        if paper_speeds_kmh is None:
+            mean, sd = paper_value("mean_speed_kmh"), paper_value("sd_speed_kmh")
+            where = "the paper's speeds"
+        else:
+            mean, sd = (float(v) for v in paper_speeds_kmh)
+            where = "this site's speeds"
+        p_paper = models.squeal_probability_vs_humidity(rh, mean_speed_kmh=mean,
+                                                        sd_speed_kmh=sd)
         ax.plot(rh, p_paper, "--",
                 label=f"paper's eq (16): α = {signed_text(paper_value('alpha'))}, "
-                      f"β = {signed_text(paper_value('beta'))}")
+                      f"β = {signed_text(paper_value('beta'))},\n"
+                      f" at {where} ({mean:.1f} ± {sd:.1f} km/h)")
         tops.append(np.max(p_paper))
     b = fit.bins
     narrow = b["ci_hi"] - b["p_mean"] < b["p_mean"]
     if narrow.any():
         tops.append(b.loc[narrow, "ci_hi"].max())
-    ax.set_ylim(0.0, 1.25 * max(tops))
+    ax.set_ylim(0.0, 1.4 * max(tops))  # room for the legend above the data
+    if site is not None:
+        ax.set_title(str(site))
     ax.legend(loc="upper left")
+    return ax
+
+
+def plot_site_fit(site_fit, ax=None, site: str | None = None, synthetic: bool | None = None,
+                  paper_curve: bool = True):
+    """The Figure 7 analogue of one site (:class:`squeal.analysis.site.SiteFit`): its bins and
+    fitted curve, titled with the site's name, and the paper's eq (16) drawn at this site's
+    own speeds (mean and sd of its used passes, as its kappa, eq 15; the legend says them).
+
+    ``synthetic`` defaults to the fit's own flag (a ``truth.json`` manifest beside the passes:
+    :attr:`squeal.analysis.site.SiteFit.synthetic_input`).
+    """
+    table = site_fit.table
+    speeds = None
+    if table.n_passes_used > 1:
+        speeds = (table.mean_speed_kmh, table.sd_speed_kmh)
+    if synthetic is None:
+        synthetic = site_fit.synthetic_input
+    return plot_field_fit(site_fit.fit, ax=ax, synthetic=synthetic, site=site,
+                          paper_speeds_kmh=speeds, paper_curve=paper_curve)
+
+
+def plot_holdout_calibration(site_fit, ax=None, synthetic: bool | None = None):
+    """Calibration of a site's held-out days (:class:`squeal.analysis.site.SiteFit` fitted with
+    ``holdout_from``): observed against predicted rate in groups of days of similar P, with
+    quasi-binomial intervals at the fit's own dispersion phi (the binomial standard error
+    times sqrt(phi), :func:`squeal.stats.diagnostics.calibration_table`); the legend says phi.
+
+    ``synthetic`` defaults to the fit's own flag (its campaign manifest).
+    """
+    from squeal.plotting.beyond import plot_calibration
+    from squeal.stats import diagnostics
+
+    if site_fit.holdout is None:
+        raise ValueError("the fit has no held-out days (fit it with holdout_from)")
+    fit, score, test = site_fit.fit, site_fit.holdout, site_fit.holdout_days
+    phi = fit.dispersion
+    quasi = bool(np.isfinite(phi) and phi > 0.0)
+    table = diagnostics.calibration_table(test, diagnostics.fit_probability(fit, test),
+                                          confidence=fit.confidence,
+                                          dispersion=phi if quasi else 1.0)
+    level = f"{100 * fit.confidence:g} %"
+    how = (f"quasi-binomial {level} intervals:\n binomial SE × √φ, φ = {phi:.3g} (the fit's "
+           "dispersion)" if quasi else f"binomial (Wilson) {level} intervals")
+    ax = plot_calibration(table, ax=ax, label=f"{score.n_days} held-out days in groups of "
+                          f"similar P;\n{how}")
+    if site_fit.synthetic_input if synthetic is None else synthetic:
+        mark_synthetic(ax)
     return ax
 
 

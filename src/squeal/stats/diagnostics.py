@@ -239,20 +239,33 @@ def holdout_score(train_days: pd.DataFrame, test_days: pd.DataFrame, p_test,
 
 
 def calibration_table(days: pd.DataFrame, p_model, n_groups: int = 10,
-                      confidence: float = CONFIDENCE) -> pd.DataFrame:
+                      confidence: float = CONFIDENCE, dispersion: float = 1.0) -> pd.DataFrame:
     """Days grouped by predicted P (equal-count groups in order of P): per group the number of
     days, the mean predicted P (pass-weighted), the observed rate sum k / sum n and its
-    Wilson interval (binomial, so it is too narrow for overdispersed days).
+    interval.
+
+    With ``dispersion`` phi = 1 the interval is Wilson's (binomial, so too narrow for
+    overdispersed days). With phi, the fit's Pearson dispersion (quasi-binomial: Var k_d =
+    phi n_d P_d (1 - P_d), the scale of :mod:`squeal.stats.fitting`), it is Wilson's at n / phi
+    passes: the binomial standard error times sqrt(phi), kept within 0-1. A phi that is not
+    finite and positive (no degrees of freedom) leaves the binomial interval.
 
     Returns
     -------
     pandas.DataFrame
         ``n_days``, ``p_predicted``, ``p_observed``, ``ci_lo``, ``ci_hi``, ``n_passes``.
+
+    >>> days = pd.DataFrame({"n_passes": [1000, 1000], "n_squeal": [50, 70]})
+    >>> t1 = calibration_table(days, [0.06, 0.06], n_groups=1)
+    >>> t9 = calibration_table(days, [0.06, 0.06], n_groups=1, dispersion=9.0)
+    >>> round(float(t1.ci_hi[0] - t1.ci_lo[0]), 4), round(float(t9.ci_hi[0] - t9.ci_lo[0]), 4)
+    (0.0209, 0.0637)
     """
     n, k = _counts(days)
     p = _probabilities(p_model, len(n))
     if len(n) == 0:
         raise SquealError("no days: nothing to calibrate")
+    phi = float(dispersion) if math.isfinite(dispersion) and dispersion > 0.0 else 1.0
     order = np.argsort(p, kind="stable")
     groups = np.array_split(order, min(int(n_groups), len(n)))
     z = stats.norm.ppf(0.5 + confidence / 2.0)
@@ -260,11 +273,13 @@ def calibration_table(days: pd.DataFrame, p_model, n_groups: int = 10,
     for g in groups:
         n_g, k_g = n[g].sum(), k[g].sum()
         rate = k_g / n_g
-        centre = (rate + z**2 / (2 * n_g)) / (1 + z**2 / n_g)
-        half = z / (1 + z**2 / n_g) * math.sqrt(rate * (1 - rate) / n_g + z**2 / (4 * n_g**2))
+        n_eff = n_g / phi
+        centre = (rate + z**2 / (2 * n_eff)) / (1 + z**2 / n_eff)
+        half = z / (1 + z**2 / n_eff) * math.sqrt(rate * (1 - rate) / n_eff
+                                                  + z**2 / (4 * n_eff**2))
         rows.append({"n_days": len(g), "p_predicted": float(np.sum(n[g] * p[g]) / n_g),
-                     "p_observed": float(rate), "ci_lo": float(centre - half),
-                     "ci_hi": float(centre + half), "n_passes": int(n_g)})
+                     "p_observed": float(rate), "ci_lo": float(max(centre - half, 0.0)),
+                     "ci_hi": float(min(centre + half, 1.0)), "n_passes": int(n_g)})
     return pd.DataFrame(rows)
 
 
