@@ -29,15 +29,25 @@ def execute_chapter(name: str, parameters: dict | None = None, timeout_s: int = 
 
     Any cell error raises ``papermill.PapermillExecutionError``.
     """
+    return execute_myst(chapter_path(name), parameters, cwd=CHAPTERS, timeout_s=timeout_s)
+
+
+def execute_myst(path: Path, parameters: dict | None = None, cwd: Path | None = None,
+                 timeout_s: int = 600, name: str | None = None):
+    """Run a MyST notebook (a chapter, or the report template in the package) top to bottom
+    in ``cwd`` (default: its folder), as a chapter is run; return the executed notebook (kept
+    as ``_build/papermill/<name>.ipynb``, ``name`` default the file's stem)."""
+    path = Path(path)
+    name = name or path.stem
     OUTPUT.mkdir(parents=True, exist_ok=True)
-    notebook = jupytext.read(chapter_path(name))
+    notebook = jupytext.read(path)
     source = OUTPUT / f"{name}.input.ipynb"
     target = OUTPUT / f"{name}.ipynb"
     nbformat.write(notebook, source)
     papermill.execute_notebook(
         str(source), str(target),
         parameters=parameters or {},
-        cwd=str(CHAPTERS),
+        cwd=str(cwd or path.parent),
         kernel_name="python3",
         progress_bar=False,
         execution_timeout=timeout_s,

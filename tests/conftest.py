@@ -16,7 +16,7 @@ settings.register_profile("squeal", derandomize=True, deadline=None, database=No
 settings.load_profile("squeal")
 
 # Tests that drive Debian's Chromium (the browser check and the PDF print).
-NEEDS_CHROMIUM = ("test_html.py", "test_pdf.py")
+NEEDS_CHROMIUM = ("test_html.py", "test_pdf.py", "test_report.py")
 
 
 def pytest_collection_modifyitems(session, config, items):

@@ -398,6 +398,51 @@ def check_book(root: Path, screenshots: Path | None = None,
     return problems, reports
 
 
+def check_single_file(page_path: Path, screenshot: Path | None = None) -> tuple[list[str], dict]:
+    """Open one self-contained HTML file (``squeal report``'s) from disk in headless Chromium
+    with every request but ``file:`` and ``data:`` blocked; return the problems (console or
+    page errors, blocked or failed requests, images that did not load, ``<script>`` or
+    ``<link>`` elements) and what the page holds (``images``: (natural width, alt) of each
+    image, ``text``: its visible text)."""
+    from playwright.sync_api import sync_playwright  # noqa: PLC0415 - heavy, only when checking
+
+    problems: list[str] = []
+    url = Path(page_path).resolve().as_uri()
+
+    def route(route_, request):
+        if urlsplit(request.url).scheme in ("data", "about") or request.url == url:
+            route_.continue_()
+        else:
+            problems.append(f"request blocked: {request.url}")
+            route_.abort("blockedbyclient")
+
+    with sync_playwright() as playwright, tempfile.TemporaryDirectory() as profile:
+        context = playwright.chromium.launch_persistent_context(
+            profile, executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True,
+            viewport=WIDE_VIEWPORT, service_workers="block")
+        try:
+            context.route("**/*", route)
+            page = context.new_page()
+            page.on("console", lambda msg: problems.append(f"console {msg.type}: {msg.text}")
+                    if msg.type == "error" else None)
+            page.on("pageerror", lambda error: problems.append(f"page error: {error}"))
+            page.on("requestfailed", lambda request: problems.append(
+                f"request failed: {request.url}") if request.url == url else None)
+            page.goto(url, wait_until="load")
+            info = page.evaluate("""() => ({
+              images: Array.from(document.images).map((i) => [i.naturalWidth, i.alt]),
+              scripts: document.querySelectorAll('script, link, iframe, object, embed').length,
+              text: document.body.innerText})""")
+            if screenshot is not None:
+                page.screenshot(path=str(screenshot), full_page=True)
+        finally:
+            context.close()
+    problems += [f"image did not load: {alt!r}" for width, alt in info["images"] if not width]
+    if info["scripts"]:
+        problems.append(f"{info['scripts']} script, link, iframe, object or embed elements")
+    return problems, info
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("book", type=Path, help="built HTML book, e.g. _build/html")

@@ -12,6 +12,8 @@ Subcommands:
 - ``squeal compare`` -- rival models of the daily counts (constant, probit, logistic, curvature,
   beta-binomial beside the paper's) by likelihood, AIC, holdout gain and bin R^2;
 - ``squeal check-speed`` -- the complex model's speed threshold V*(H) tested on per-pass speeds;
+- ``squeal report`` -- all of the above on a site's (or a network's) files as one
+  self-contained HTML file (and a PDF), from a notebook executed with papermill;
 - ``squeal simulate`` -- a SYNTHETIC stand-in campaign (passes + weather) from a seed.
 
 Every user error (bad argument, bad file) is a :class:`squeal.errors.SquealError`; ``main``
@@ -30,7 +32,7 @@ import argparse
 import sys
 
 from squeal import __version__
-from squeal.cli import check_speed, compare, days, fit, predict, simulate
+from squeal.cli import check_speed, compare, days, fit, predict, report, simulate
 from squeal.errors import SquealError
 
 
@@ -51,6 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare.add_compare(subparsers)
     check_speed.add_check_speed(subparsers)
     days.add_days(subparsers)
+    report.add_report(subparsers)
     simulate.add_simulate(subparsers)
     return parser
 

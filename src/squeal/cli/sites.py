@@ -14,6 +14,21 @@ from squeal.errors import SquealError
 def load_network(args, outputs):
     from squeal.io import engines
 
+    check_network_options(args, outputs)
+    net = engines.load_network_days(
+        args.passes, args.weather, sites_path=args.sites, tz=args.tz, lenient=args.lenient,
+        rejects_path=args.rejects, engine=args.engine, scheduler=args.scheduler,
+        workers=args.workers or engines.default_workers(), max_speed_kmh=args.max_speed_kmh)
+    if args.by != "site" and len(net.sites) != 1:
+        raise SquealError(f"{args.passes}: the passes hold {len(net.sites)} sites "
+                          f"({', '.join(list(net.sites)[:5])}...): give --by site")
+    return net
+
+
+def check_network_options(args, outputs) -> None:
+    """The up-front checks of a network run (before anything is read): --lenient/--rejects,
+    the outputs against every input and outside the passes and weather folders, the Dask
+    options."""
     options.check_lenient(args)
     if args.sites:
         outputs_inputs = [("--sites", args.sites)]
@@ -31,14 +46,6 @@ def load_network(args, outputs):
         raise SquealError(f"{args.command}: --workers {args.workers} is more than "
                           f"{max_local_workers()} local worker processes (4 per CPU); for "
                           "more, start a cluster and give --scheduler")
-    net = engines.load_network_days(
-        args.passes, args.weather, sites_path=args.sites, tz=args.tz, lenient=args.lenient,
-        rejects_path=args.rejects, engine=args.engine, scheduler=args.scheduler,
-        workers=args.workers or engines.default_workers(), max_speed_kmh=args.max_speed_kmh)
-    if args.by != "site" and len(net.sites) != 1:
-        raise SquealError(f"{args.passes}: the passes hold {len(net.sites)} sites "
-                          f"({', '.join(list(net.sites)[:5])}...): give --by site")
-    return net
 
 
 def max_local_workers() -> int:

@@ -23,7 +23,8 @@ def plot_calibration(table, ax=None, label="held-out days"):
     ax.plot([low, top], [low, top], "--", color="0.5", label="observed = predicted")
     ax.set_xlabel("predicted P(squeal per axle pass) [-]")
     ax.set_ylabel("observed squeal fraction Σk/Σn [-]")
-    ax.legend(loc="upper left")
+    # An opaque legend: the diagonal must not run through its text.
+    ax.legend(loc="upper left", frameon=True, framealpha=0.9, edgecolor="none")
     return ax
 
 

@@ -1,0 +1,104 @@
+"""``squeal report``: the paper's analysis of a site's (or a network's) files as one
+self-contained HTML file, and with ``--pdf`` a PDF (:mod:`squeal.report`)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from squeal.cli import options
+from squeal.errors import SquealError
+
+#: Suffixes ``--out`` may have (the page is HTML; ``--pdf`` writes the same name as .pdf).
+HTML_SUFFIXES = (".html", ".htm")
+
+
+def add_report(subparsers) -> None:
+    p = subparsers.add_parser(
+        "report",
+        help="the paper's analysis of your site's (or network's) files as one HTML file",
+        description=(
+            "Read passes and weather as 'squeal fit' does (the same options and checks) and "
+            "write one self-contained HTML file (figures embedded, no link to anything else; "
+            "it opens offline): the per-day table and the account of every row read, the "
+            "Figure 7 analogue of each site, the bins and maximum-likelihood fits of eq (16) "
+            "with their intervals and dispersion, the rival models ('squeal compare'), the "
+            "speed threshold checked pass by pass ('squeal check-speed', one site's files) and "
+            "the calibration of held-out days; with --by site one section per site and the "
+            "pooled model. The report is a notebook executed with papermill."
+        ),
+    )
+    options.add_site_input_arguments(p)
+    options.add_bin_width_argument(p)
+    options.add_mu_line_arguments(p)
+    options.add_interval_argument(p)
+    options.add_holdout_argument(p)
+    p.add_argument("--title", required=True, help="the report's title")
+    p.add_argument("--out", required=True, metavar="REPORT.html",
+                   help="the HTML file to write")
+    p.add_argument("--pdf", action="store_true",
+                   help="also write REPORT.pdf beside it, printed by Chromium "
+                        "(/usr/bin/chromium)")
+    p.set_defaults(func=run_report)
+
+
+def pdf_path(out: str) -> Path:
+    return Path(out).with_suffix(".pdf")
+
+
+def check_report_options(args) -> list[tuple[str, object]]:
+    """Every check before anything is read; returns the outputs (``(option, path)``)."""
+    if not args.title.strip():
+        raise SquealError("report: --title must not be empty")
+    if Path(args.out).suffix.lower() not in HTML_SUFFIXES:
+        raise SquealError(f"report: --out {args.out}: name the report with .html")
+    outputs = [("--out", args.out), ("--rejects", args.rejects)]
+    if args.pdf:
+        outputs.append(("--pdf", str(pdf_path(args.out))))
+    options.check_model_options(args)
+    if options.network_mode(args):
+        from squeal.cli import sites
+
+        sites.check_network_options(args, outputs)
+    else:
+        options.check_site_outputs(args, outputs)
+        options.check_lenient(args)
+    if args.pdf:
+        from squeal.report import pdf
+
+        pdf.check_printer()
+    return outputs
+
+
+def notebook_options(args) -> dict:
+    """The command's options as the report notebook's parameters (plain values; dates as
+    ``YYYY-MM-DD``)."""
+    skip = {"func", "command", "title", "out", "pdf"}
+    out = {}
+    for key, value in vars(args).items():
+        if key in skip:
+            continue
+        if hasattr(value, "strftime"):
+            value = f"{value:%Y-%m-%d}"
+        elif isinstance(value, Path):
+            value = str(value)
+        elif isinstance(value, (list, tuple)):
+            value = [str(v) for v in value]
+        out[key] = value
+    return out
+
+
+def run_report(args) -> int:
+    from squeal import report
+
+    check_report_options(args)
+    notebook = report.execute(notebook_options(args), args.title.strip(),
+                              progress=sys.stderr.isatty())
+    report.write_html(notebook, args.title.strip(), args.out)
+    print(args.out)
+    if args.pdf:
+        from squeal.report import pdf
+
+        pdf.print_pdf(args.out, pdf_path(args.out))
+        print(pdf_path(args.out))
+    return 0

@@ -1,0 +1,323 @@
+"""What ``squeal report`` shows, made by the library's own calls; the report notebook
+(``template.md``) calls these functions and displays what they return.
+
+Every number comes from the call ``squeal fit`` (or ``compare``, ``check-speed``) makes on the
+same files and options: a site is read by :func:`squeal.daytable.load_days` and fitted by
+:func:`squeal.site.fit_day_table` (what :func:`squeal.site.analyse_site` does), a network by
+:func:`squeal.engines.load_network_days` and :func:`squeal.network_analysis.analyse_network`;
+the rivals are :func:`squeal.rivals.compare_rivals`, the speed check
+:func:`squeal.site.check_site_speed`. So the report's alpha and beta are those of
+``squeal fit --json`` with the same options, to the last digit.
+
+``options`` is the dictionary of the command's options (``vars(args)`` of ``squeal report``,
+dates as ``YYYY-MM-DD`` text): ``passes``, ``weather``, ``tz``, ``lenient``, ``rejects``,
+``max_speed_kmh``, ``by``, ``sites``, ``engine``, ``scheduler``, ``workers``, ``bin_width``,
+``mu0``, ``mu1``, ``interval``, ``holdout_from``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from squeal import results, rivals
+from squeal import site as site_analysis
+from squeal.errors import SquealError
+
+#: The fit methods the report shows side by side (``squeal fit --method``).
+METHODS = ("bins", "mle")
+
+#: Most sites one report holds (each has a section of figures and fits).
+MAX_SITES = 60
+
+
+def fit_options(options: dict) -> dict:
+    """The fit options of ``squeal fit`` (``--bin-width``, ``--mu0``, ``--mu1``,
+    ``--interval``) as keywords of :func:`squeal.site.fit_day_table`."""
+    return {"bin_width_percent": options["bin_width"], "mu_intercept": options["mu0"],
+            "mu_slope_per_rh_percent": options["mu1"], "interval": options["interval"]}
+
+
+def read_options(options: dict) -> dict:
+    """The reading options of ``squeal fit`` as keywords of :func:`squeal.daytable.load_days`."""
+    return {"tz": options.get("tz"), "lenient": bool(options.get("lenient")),
+            "rejects_path": options.get("rejects"),
+            "max_speed_kmh": options["max_speed_kmh"]}
+
+
+def is_network(options: dict) -> bool:
+    """The network path of ``squeal fit`` (``--by site``, an engine, ``--sites`` or a passes
+    folder), as :func:`squeal.cli.options.network_mode` decides it."""
+    return (options.get("by") == "site" or options.get("engine") in ("duckdb", "dask")
+            or options.get("sites") is not None or Path(options["passes"]).is_dir())
+
+
+def holdout_date(options: dict):
+    text = options.get("holdout_from")
+    return None if text is None else pd.Timestamp(text)
+
+
+@dataclass
+class SiteSection:
+    """One site's part of the report.
+
+    ``analysis`` holds the bins and MLE fits of all days (those of ``squeal fit``);
+    ``holdout`` the same fitted to the days before the first held-out day and scored on the
+    days from it on (``squeal fit --holdout-from``); ``comparison`` the rivals (``squeal
+    compare``); ``speed`` the pass-level speed check (``squeal check-speed``). A part that
+    cannot be made says why in ``notes`` (its value None).
+    """
+
+    name: str
+    analysis: site_analysis.SiteAnalysis
+    synthetic: bool
+    holdout: site_analysis.SiteAnalysis | None = None
+    comparison: rivals.Comparison | None = None
+    speed: site_analysis.SiteSpeedCheck | None = None
+    notes: dict = field(default_factory=dict)
+
+    def fit(self, method: str) -> site_analysis.SiteFit:
+        return self.analysis[method]
+
+
+@dataclass
+class Report:
+    """Everything the report shows: its sites (one for a site's files) and, for a network, the
+    network's day tables and its fits by method (:class:`squeal.network_analysis.NetworkFit`)."""
+
+    title: str
+    options: dict
+    synthetic: bool
+    sites: list[SiteSection]
+    network: object | None = None  # squeal.engines.NetworkDays
+    network_fits: dict | None = None  # method -> NetworkFit
+
+
+def synthetic_input(options: dict) -> bool:
+    """The passes are a ``squeal simulate`` campaign (its ``truth.json`` beside them)."""
+    from squeal import manifest
+
+    return manifest.truth_beside(options["passes"]) is not None
+
+
+def site_name(options: dict) -> str:
+    """A site read from files is named by its passes path, as given."""
+    passes = options["passes"]
+    paths = passes if isinstance(passes, list) else [passes]
+    return str(paths[0]) if len(paths) == 1 else f"{paths[0]} and {len(paths) - 1} more"
+
+
+def read_site(options: dict):
+    """A site's per-day table (:func:`squeal.daytable.load_days`, as ``squeal fit`` reads)."""
+    from squeal import daytable
+
+    return daytable.load_days(options["passes"], options["weather"], **read_options(options))
+
+
+def fit_site(table, options: dict) -> site_analysis.SiteAnalysis:
+    """Both methods on a site's table, as :func:`squeal.site.analyse_site` fits them."""
+    return site_analysis.fit_day_table(
+        table, str(options["passes"]), METHODS,
+        truth=site_analysis.generating_values(options["passes"]), **fit_options(options))
+
+
+def read_network(options: dict):
+    """A network's per-site day tables, as ``squeal fit --by site`` reads them."""
+    from squeal import engines
+
+    net = engines.load_network_days(
+        options["passes"], options["weather"], sites_path=options.get("sites"),
+        tz=options.get("tz"), lenient=bool(options.get("lenient")),
+        rejects_path=options.get("rejects"), engine=options.get("engine", "auto"),
+        scheduler=options.get("scheduler"),
+        workers=options.get("workers") or engines.default_workers(),
+        max_speed_kmh=options["max_speed_kmh"])
+    if options.get("by") != "site" and len(net.sites) != 1:
+        raise SquealError(f"{options['passes']}: the passes hold {len(net.sites)} sites "
+                          f"({', '.join(list(net.sites)[:5])}...): give --by site")
+    return net
+
+
+def fit_network(net, options: dict) -> dict:
+    """:func:`squeal.network_analysis.analyse_network` by each method (what ``squeal fit
+    --by site --method M`` fits), with a synthetic network's generating values."""
+    from squeal import network, network_analysis
+
+    synthetic = synthetic_input(options)
+    truths = network.site_truths(options["passes"]) if synthetic else {}
+    pooled = network.pooled_truth(options["passes"]) if synthetic else None
+    return {m: network_analysis.analyse_network(net, truths=truths, pooled_truth=pooled,
+                                                method=m, **fit_options(options))
+            for m in METHODS}
+
+
+def build(options: dict, title: str) -> Report:
+    """Read and fit (the long steps), as ``squeal fit`` does; the other parts of each site's
+    section are added by :func:`complete_site`."""
+    synthetic = synthetic_input(options)
+    if not is_network(options):
+        table = read_site(options)
+        section = SiteSection(site_name(options), fit_site(table, options), synthetic)
+        return Report(title, options, synthetic, [section])
+    net = read_network(options)
+    if len(net.sites) > MAX_SITES:
+        raise SquealError(f"report: {len(net.sites)} sites; a report holds at most {MAX_SITES} "
+                          "(one section each): report a subset, or use 'squeal fit --by site "
+                          "--json'")
+    fits = fit_network(net, options)
+    sections = []
+    for s in net.sites:
+        per_method = {m: fits[m].site_fits.get(s) for m in METHODS}
+        if any(f is None for f in per_method.values()):
+            continue  # said in the network section (the fit's own reason)
+        first = per_method[METHODS[0]]
+        analysis = site_analysis.SiteAnalysis(
+            table=first.table, fits={m: f.fit for m, f in per_method.items()},
+            truth=first.truth)
+        sections.append(SiteSection(s, analysis, synthetic))
+    return Report(title, options, synthetic, sections, network=net, network_fits=fits)
+
+
+def complete_site(section: SiteSection, options: dict, network: bool) -> SiteSection:
+    """The held-out days, the rivals and (for a site's own files) the speed check of a
+    section; a part that cannot be made gets its reason in ``section.notes``."""
+    table, where = section.analysis.table, section.name
+    holdout_from = holdout_date(options)
+    try:
+        if holdout_from is None:
+            holdout_from = rivals.default_holdout_from(table.days)
+            section.notes["holdout_default"] = True
+        section.holdout = site_analysis.fit_day_table(
+            table, where, METHODS, holdout_from=holdout_from, truth=section.analysis.truth,
+            **fit_options(options))
+    except SquealError as err:
+        section.notes["holdout"] = str(err)
+    try:
+        kappa = site_analysis.used_passes_kappa(table, where)
+        section.comparison = rivals.compare_rivals(
+            table.days, kappa, holdout_from=holdout_date(options),
+            bin_width_percent=options["bin_width"], mu_intercept=options["mu0"],
+            mu_slope_per_rh_percent=options["mu1"])
+    except SquealError as err:
+        section.notes["comparison"] = str(err)
+    if network:
+        section.notes["speed"] = (
+            "the pass-level speed check reads one site's passes file ('squeal check-speed'); "
+            "the network's passes are read as per-day counts")
+        return section
+    try:
+        section.speed = site_analysis.check_site_speed(
+            options["passes"], options["weather"], tz=options.get("tz"),
+            lenient=bool(options.get("lenient")), rejects_path=None,
+            max_speed_kmh=options["max_speed_kmh"], mu_intercept=options["mu0"],
+            mu_slope_per_rh_percent=options["mu1"])
+    except SquealError as err:
+        section.notes["speed"] = str(err)
+    return section
+
+
+# -- tables ---------------------------------------------------------------------------------
+
+def options_table(options: dict) -> results.Table:
+    """The inputs and the options the report was made with."""
+    shown = {
+        "passes": options["passes"], "weather": options["weather"],
+        "time zone (--tz)": options.get("tz") or "(none: the date written in each timestamp)",
+        "bad rows": "set aside (--lenient), written to " + str(options.get("rejects"))
+        if options.get("lenient") else "stop the run (strict)",
+        "humidity bins [%RH]": f"{options['bin_width']:g}",
+        "friction line, eq (14)": f"mu(H) = {options['mu0']:g} + ({options['mu1']:g}) H",
+        "intervals (--interval)": options["interval"],
+        "first held-out day": options.get("holdout_from") or "(default: after the first "
+                                                             "two thirds of the days)",
+    }
+    if is_network(options):
+        shown["sites (--by site)"] = "one section per site" if options.get("by") else "one"
+        shown["engine"] = options.get("engine", "auto")
+    frame = pd.DataFrame({"value": [", ".join(map(str, v)) if isinstance(v, list) else str(v)
+                                    for v in shown.values()]}, index=pd.Index(list(shown)))
+    return results.Table(frame, "Inputs and options", header=False)
+
+
+def rejects_table(table) -> results.Table | None:
+    """Rejected rows (passes and weather) counted by file, column and reason, most first;
+    None when no row was rejected."""
+    rejects = table.rejects
+    if rejects is None or len(rejects) == 0:
+        return None
+    counts = (rejects.fillna({"column": "(row)"})
+              .groupby(["file", "column", "reason"], dropna=False).size()
+              .sort_values(ascending=False, kind="stable").rename("rows").reset_index())
+    frame = counts.set_index("file")[["column", "reason", "rows"]]
+    return results.Table(frame, f"Rejected rows by reason ({len(rejects):,d} rows)",
+                         formats={"rows": ",d"})
+
+
+def days_without_weather_table(table) -> results.Table | None:
+    """Every day with passes but no weather, and its passes; None when there is none."""
+    d = table.days_without_weather
+    if d is None or len(d) == 0:
+        return None
+    frame = pd.DataFrame({"passes": d["n_passes"].to_numpy(int)},
+                         index=pd.Index([f"{x:%Y-%m-%d}" for x in d["date"]], name="day"))
+    return results.Table(frame, f"Days with passes but without weather ({len(d):,d} days, "
+                                f"{int(d['n_passes'].sum()):,d} passes, not used)",
+                         formats={"passes": ",d"})
+
+
+def estimates_table(analysis: site_analysis.SiteAnalysis) -> results.Table:
+    """The bins and MLE fits side by side: estimates, standard errors, intervals, their
+    correlation, R^2 and dispersion (:meth:`squeal.site.SiteAnalysis.estimates`)."""
+    est = analysis.estimates()
+    level = f"{100 * next(iter(analysis.fits.values())).confidence:g} %"
+    rows = {}
+    for m, r in est.iterrows():
+        f = analysis.fits[m]
+        rows[m] = {"alpha": r["alpha"], "std err α": r["alpha_se"],
+                   f"{level} CI of α": _interval(r["alpha_lo"], r["alpha_hi"]),
+                   "beta": r["beta"], "std err β": r["beta_se"],
+                   f"{level} CI of β": _interval(r["beta_lo"], r["beta_hi"]),
+                   "corr(α, β)": r["corr_alpha_beta"], "R² (bins)": r["r2_pearson"],
+                   "dispersion": r["dispersion"], "log-lik": f.log_likelihood,
+                   "intervals": f.se_method}
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index.name = "method"
+    return results.Table(frame, "Fits of eq (16): least squares of the bin means (bins, the "
+                                "paper's) and binomial probit maximum likelihood (mle)",
+                         formats={"alpha": ".4f", "std err α": ".4f", "beta": ".4f",
+                                  "std err β": ".4f", "corr(α, β)": ".3f", "R² (bins)": ".4f",
+                                  "dispersion": ".3f", "log-lik": ".2f"})
+
+
+def exact_table(fits: dict) -> results.Table:
+    """alpha and beta of each method as ``squeal fit --json`` prints them (every digit)."""
+    frame = pd.DataFrame({"alpha": [json.dumps(f.alpha) for f in fits.values()],
+                          "beta": [json.dumps(f.beta) for f in fits.values()]},
+                         index=pd.Index(list(fits), name="method"))
+    return results.Table(frame, "alpha and beta as 'squeal fit --json' prints them")
+
+
+def holdout_table(holdout: site_analysis.SiteAnalysis) -> results.Table:
+    """Each method's score of the held-out days (:data:`squeal.site.HOLDOUT_FIELDS`)."""
+    rows = {m: {f.heading.strip(): f.text(holdout[m].holdout)
+                for f in site_analysis.HOLDOUT_FIELDS} for m in holdout.methods}
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index.name = "method"
+    return results.Table(frame, "Held-out days: log-likelihood under the fit of the days "
+                                "before, beside the training days' constant rate")
+
+
+def _interval(lo, hi) -> str:
+    if lo is None or hi is None or not (math.isfinite(lo) and math.isfinite(hi)):
+        return "-"
+    return f"[{lo:.4f}, {hi:.4f}]"
+
+
+def glued_estimates(report: Report) -> dict:
+    """Site -> method -> {"alpha", "beta"} (the values the report shows)."""
+    return {s.name: {m: {"alpha": s.fit(m).fit.alpha, "beta": s.fit(m).fit.beta}
+                     for m in METHODS} for s in report.sites}
