@@ -14,10 +14,11 @@ import squeal
 SRC = Path(squeal.__file__).parent
 
 #: Layer of each top-level name of the package, lowest first. ``stats`` and ``physics`` share a
-#: rank but may not import each other; ``book``, ``plotting`` and ``cli`` sit on top.
+#: rank but may not import each other; ``book``, ``plotting`` and, above them, ``report`` and
+#: ``cli`` sit on top.
 RANK = {"errors": 0, "paper": 0, "models": 0, "results": 0, "paths": 0, "__init__": 0,
         "cache": 1, "io": 2, "stats": 3, "physics": 3, "analysis": 4, "studies": 5,
-        "book": 6, "plotting": 6, "cli": 7, "__main__": 8}
+        "book": 6, "plotting": 6, "report": 7, "cli": 7, "__main__": 8}
 #: Pairs of packages of one rank that must not import each other.
 APART = {("stats", "physics"), ("physics", "stats")}
 

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from squeal.plotting.field_fit import plot_site_fit
-from squeal.plotting.style import _axes, _signed, mark_synthetic
+from squeal.plotting.style import book_axes, mark_synthetic, signed_text
 
 #: Most sites :func:`plot_network_fit` draws a panel for (a figure of more is no longer read).
 MAX_PLOT_SITES = 24
@@ -23,7 +23,7 @@ def plot_pooled_beta(network_fit, ax=None, synthetic: bool = False):
     """
     from squeal.paper import paper_value
 
-    ax = _axes(ax)
+    ax = book_axes(ax)
     if synthetic:
         mark_synthetic(ax)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -46,10 +46,10 @@ def plot_pooled_beta(network_fit, ax=None, synthetic: bool = False):
         if pool.beta_ci is not None:
             ax.axvspan(*pool.beta_ci, color=colors[1], alpha=0.25, linewidth=0)
         ax.axvline(pool.beta, color=colors[1], linewidth=1.4,
-                   label=f"pooled β = {_signed(pool.beta, 3)} ({100 * pool.confidence:g} % "
+                   label=f"pooled β = {signed_text(pool.beta, 3)} ({100 * pool.confidence:g} % "
                          "interval shaded)")
     ax.axvline(paper_value("beta"), color="0.3", linestyle=":", linewidth=1.2,
-               label=f"paper's β = {_signed(paper_value('beta'))}")
+               label=f"paper's β = {signed_text(paper_value('beta'))}")
     ax.set_yticks(y, sites)
     ax.set_ylim(-0.8, len(sites) - 0.2 + 0.9)  # room for the legend above the first row
     ax.set_xlabel("β of eq (16) [-]")

@@ -81,7 +81,7 @@ def execute(options: dict, title: str, progress: bool = False, cwd=None,
 
 def write_html(notebook, title: str, path) -> None:
     """The executed notebook as one self-contained HTML file at ``path`` (atomically)."""
-    from squeal import safeio
+    from squeal.io import safeio
     from squeal.report import render
 
     page = render.notebook_html(notebook, title)

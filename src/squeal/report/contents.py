@@ -2,11 +2,12 @@
 (``template.md``) calls these functions and displays what they return.
 
 Every number comes from the call ``squeal fit`` (or ``compare``, ``check-speed``) makes on the
-same files and options: a site is read by :func:`squeal.daytable.load_days` and fitted by
-:func:`squeal.site.fit_day_table` (what :func:`squeal.site.analyse_site` does), a network by
-:func:`squeal.engines.load_network_days` and :func:`squeal.network_analysis.analyse_network`;
-the rivals are :func:`squeal.rivals.compare_rivals`, the speed check
-:func:`squeal.site.check_site_speed`. So the report's alpha and beta are those of
+same files and options: a site is read by :func:`squeal.io.daytable.load_days` and fitted by
+:func:`squeal.analysis.site.fit_day_table` (what :func:`squeal.analysis.site.analyse_site`
+does), a network by :func:`squeal.io.engines.load_network_days` and
+:func:`squeal.analysis.network_analysis.analyse_network`; the rivals are
+:func:`squeal.stats.rivals.compare_rivals`, the speed check
+:func:`squeal.analysis.site.check_site_speed`. So the report's alpha and beta are those of
 ``squeal fit --json`` with the same options, to the last digit.
 
 ``options`` is the dictionary of the command's options (``vars(args)`` of ``squeal report``,
@@ -24,9 +25,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from squeal import results, rivals
-from squeal import site as site_analysis
+from squeal import results
+from squeal.analysis import site as site_analysis
 from squeal.errors import SquealError
+from squeal.stats import rivals
 
 #: The fit methods the report shows side by side (``squeal fit --method``).
 METHODS = ("bins", "mle")
@@ -37,13 +39,13 @@ MAX_SITES = 60
 
 def fit_options(options: dict) -> dict:
     """The fit options of ``squeal fit`` (``--bin-width``, ``--mu0``, ``--mu1``,
-    ``--interval``) as keywords of :func:`squeal.site.fit_day_table`."""
+    ``--interval``) as keywords of :func:`squeal.analysis.site.fit_day_table`."""
     return {"bin_width_percent": options["bin_width"], "mu_intercept": options["mu0"],
             "mu_slope_per_rh_percent": options["mu1"], "interval": options["interval"]}
 
 
 def read_options(options: dict) -> dict:
-    """The reading options of ``squeal fit`` as keywords of :func:`squeal.daytable.load_days`."""
+    """The reading options of ``squeal fit`` as keywords of :func:`squeal.io.daytable.load_days`."""
     return {"tz": options.get("tz"), "lenient": bool(options.get("lenient")),
             "rejects_path": options.get("rejects"),
             "max_speed_kmh": options["max_speed_kmh"]}
@@ -87,19 +89,20 @@ class SiteSection:
 @dataclass
 class Report:
     """Everything the report shows: its sites (one for a site's files) and, for a network, the
-    network's day tables and its fits by method (:class:`squeal.network_analysis.NetworkFit`)."""
+    network's day tables and its fits by method
+    (:class:`squeal.analysis.network_analysis.NetworkFit`)."""
 
     title: str
     options: dict
     synthetic: bool
     sites: list[SiteSection]
-    network: object | None = None  # squeal.engines.NetworkDays
+    network: object | None = None  # squeal.io.engines.NetworkDays
     network_fits: dict | None = None  # method -> NetworkFit
 
 
 def synthetic_input(options: dict) -> bool:
     """The passes are a ``squeal simulate`` campaign (its ``truth.json`` beside them)."""
-    from squeal import manifest
+    from squeal.io import manifest
 
     return manifest.truth_beside(options["passes"]) is not None
 
@@ -112,14 +115,14 @@ def site_name(options: dict) -> str:
 
 
 def read_site(options: dict):
-    """A site's per-day table (:func:`squeal.daytable.load_days`, as ``squeal fit`` reads)."""
-    from squeal import daytable
+    """A site's per-day table (:func:`squeal.io.daytable.load_days`, as ``squeal fit`` reads)."""
+    from squeal.io import daytable
 
     return daytable.load_days(options["passes"], options["weather"], **read_options(options))
 
 
 def fit_site(table, options: dict) -> site_analysis.SiteAnalysis:
-    """Both methods on a site's table, as :func:`squeal.site.analyse_site` fits them."""
+    """Both methods on a site's table, as :func:`squeal.analysis.site.analyse_site` fits them."""
     return site_analysis.fit_day_table(
         table, str(options["passes"]), METHODS,
         truth=site_analysis.generating_values(options["passes"]), **fit_options(options))
@@ -127,7 +130,7 @@ def fit_site(table, options: dict) -> site_analysis.SiteAnalysis:
 
 def read_network(options: dict):
     """A network's per-site day tables, as ``squeal fit --by site`` reads them."""
-    from squeal import engines
+    from squeal.io import engines
 
     net = engines.load_network_days(
         options["passes"], options["weather"], sites_path=options.get("sites"),
@@ -143,9 +146,10 @@ def read_network(options: dict):
 
 
 def fit_network(net, options: dict) -> dict:
-    """:func:`squeal.network_analysis.analyse_network` by each method (what ``squeal fit
+    """:func:`squeal.analysis.network_analysis.analyse_network` by each method (what ``squeal fit
     --by site --method M`` fits), with a synthetic network's generating values."""
-    from squeal import network, network_analysis
+    from squeal.analysis import network_analysis
+    from squeal.io import network
 
     synthetic = synthetic_input(options)
     truths = network.site_truths(options["passes"]) if synthetic else {}
@@ -271,7 +275,7 @@ def days_without_weather_table(table) -> results.Table | None:
 
 def estimates_table(analysis: site_analysis.SiteAnalysis) -> results.Table:
     """The bins and MLE fits side by side: estimates, standard errors, intervals, their
-    correlation, R^2 and dispersion (:meth:`squeal.site.SiteAnalysis.estimates`)."""
+    correlation, R^2 and dispersion (:meth:`squeal.analysis.site.SiteAnalysis.estimates`)."""
     est = analysis.estimates()
     level = f"{100 * next(iter(analysis.fits.values())).confidence:g} %"
     rows = {}
@@ -302,7 +306,7 @@ def exact_table(fits: dict) -> results.Table:
 
 
 def holdout_table(holdout: site_analysis.SiteAnalysis) -> results.Table:
-    """Each method's score of the held-out days (:data:`squeal.site.HOLDOUT_FIELDS`)."""
+    """Each method's score of the held-out days (:data:`squeal.analysis.site.HOLDOUT_FIELDS`)."""
     rows = {m: {f.heading.strip(): f.text(holdout[m].holdout)
                 for f in site_analysis.HOLDOUT_FIELDS} for m in holdout.methods}
     frame = pd.DataFrame.from_dict(rows, orient="index")

@@ -27,19 +27,16 @@ def check_printer() -> None:
         import playwright.sync_api  # noqa: F401
     except ImportError:
         raise SquealError("report: --pdf prints with Chromium through Playwright, which is "
-                          "not installed (pip install playwright; no browser download is "
+                          "not installed (pip install 'squeal[pdf]'; no browser download is "
                           "needed)") from None
 
 
-def print_pdf(html_path, pdf_path) -> int:
-    """Print the page ``html_path`` to ``pdf_path`` (atomically); return the number of pages."""
-    import io
-
+def print_pdf(html_path, pdf_path) -> None:
+    """Print the page ``html_path`` to ``pdf_path`` (atomically)."""
     from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import sync_playwright
-    from pypdf import PdfReader
 
-    from squeal import safeio
+    from squeal.io import safeio
 
     try:
         with sync_playwright() as playwright, tempfile.TemporaryDirectory() as profile:
@@ -66,4 +63,3 @@ def print_pdf(html_path, pdf_path) -> int:
                           f"{str(err).splitlines()[0]}") from None
     with safeio.atomic_output(pdf_path, "wb") as f:
         f.write(pdf)
-    return len(PdfReader(io.BytesIO(pdf)).pages)
