@@ -51,6 +51,12 @@ def test_standin_numbers_are_the_library_fit_of_the_same_campaign(glued, standin
         assert math.isclose(glued[f"r2_pearson_{m}"], f.r2_pearson, rel_tol=1e-9)
         assert math.isclose(glued[f"r2_det_{m}"], f.r2_determination, rel_tol=1e-9)
     assert glued["n_months"] == 12
+    # the blocks of the 365 days as the prose names them, the last with its own length
+    bins = fits["bins"].fit
+    last = 365 - (bins.n_blocks - 1) * bins.block_days
+    assert bins.last_block_days == last
+    assert glued["blocks_phrase"] == f"{bins.n_blocks} blocks of {bins.block_days} days" + (
+        f", the last of {last}" if last < bins.block_days else "")
     assert glued["dispersion_mle"] > 1.0  # the generator's friction scatter is overdispersion
     # a variance ratio; the prose also gives the sd ratio
     assert math.isclose(glued["dispersion_sd_ratio_mle"], math.sqrt(glued["dispersion_mle"]))

@@ -72,6 +72,10 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert pool.n_months == glued["pooled_n_months"] == 12
     assert (pool.interval, pool.n_blocks, pool.block_days) == (
         "block", glued["pooled_n_blocks"], glued["pooled_block_days"])
+    assert glued["pooled_blocks_phrase"] == jackknife.blocks_phrase(
+        pool.n_blocks, pool.block_days, pool.last_block_days)
+    assert glued["pooled_blocks_phrase"].startswith(
+        f"{pool.n_blocks} blocks of {pool.block_days} days")
     month = pooled.fit_pooled({s: v["days"] for s, v in sim.items()}, kappa, interval="month")
     assert math.isclose(glued["beta_pooled_month_width"], month.beta_ci_width, rel_tol=1e-9)
     cov_pooled = coverage.load_pooled_results()

@@ -21,7 +21,7 @@ from scipy import stats
 from squeal.plotting import png_text_record
 
 SQUEAL = Path(sys.executable).with_name("squeal")
-ISSUE_KEYS = {"alpha", "beta", "alpha_ci", "beta_ci", "kappa", "mean_speed_kmh", "sd_speed_kmh",
+CORE_KEYS = {"alpha", "beta", "alpha_ci", "beta_ci", "kappa", "mean_speed_kmh", "sd_speed_kmh",
               "r2_pearson", "r2_determination", "method", "n_passes_read", "n_passes_used",
               "n_passes_rejected", "n_passes_without_weather", "n_days", "n_squeal", "bins"}
 BIN_KEYS = {"rh_lo", "rh_hi", "n_days", "rh_mean", "p_mean", "ci_lo", "ci_hi", "p_model"}
@@ -68,12 +68,15 @@ def test_fit_recovers_the_generating_parameters_within_its_intervals(campaigns, 
     assert f"jackknife over {out['n_blocks']} blocks of {out['block_days']} days" in (
         out["se_method"])
     assert out["n_blocks"] == math.ceil(365 / out["block_days"])
+    assert out["last_block_days"] == 365 - (out["n_blocks"] - 1) * out["block_days"]
+    if out["last_block_days"] < out["block_days"]:
+        assert f"the last of {out['last_block_days']} " in out["se_method"]
 
 
-def test_json_has_the_issue_keys_and_its_accounting_adds_up(campaigns):
+def test_json_has_the_core_keys_and_its_accounting_adds_up(campaigns):
     folder = campaigns[0]
     out = fit_json(*site(folder))
-    assert ISSUE_KEYS <= set(out)
+    assert CORE_KEYS <= set(out)
     assert out["synthetic_input"] is True  # squeal simulate wrote truth.json beside them
     passes = pq.read_table(folder / "passes.parquet", columns=["speed_kmh", "squeal"])
     speed = passes["speed_kmh"].to_numpy()

@@ -59,6 +59,23 @@ def test_block_variance_share_matches_simulated_block_sums():
                                                  abs=0.03)
 
 
+def test_the_last_block_is_reported_with_its_true_length():
+    """1095 days in blocks of 136 are 8 blocks of 136 days and a ninth of 7, and are reported
+    so; when the blocks divide the span, no last block is singled out."""
+    sizes = np.bincount(jackknife.block_index(np.arange(1095), 136))
+    assert list(sizes) == [136] * 8 + [7]
+    ragged = jackknife.BlockChoice(136, 0.3, 0.9, 0.95, span_days=1095)
+    assert ragged.last_block_days == jackknife.last_block_days(1095, 136) == 7
+    assert jackknife.describe(9, 36, ragged) == (
+        "delete-one-block jackknife over 9 blocks of 136 days, the last of 7 "
+        "(chosen from the residuals' persistence)")
+    even = jackknife.BlockChoice(136, 0.3, 0.9, 0.95, span_days=1088)
+    assert even.last_block_days == 136
+    assert "the last" not in jackknife.describe(8, 36, even)
+    assert [jackknife.last_block_days(n, 10) for n in (1, 9, 10, 11, 20, 21)] == [
+        1, 9, 10, 1, 10, 1]
+
+
 def test_choose_block_days_persistent_capped_and_loose():
     days = np.arange(1095)
     persistent = jackknife.choose_block_days(days, _persistent_series(1095, 0.3, 0.9, 5))
@@ -96,7 +113,15 @@ def test_block_interval_groups_and_quantiles(s01_days, method):
     assert fit.interval == "block" and month.interval == "month"
     assert fit.n_blocks == math.ceil(1095 / fit.block_days)
     assert 31 < fit.block_days <= 1095 // jackknife.MIN_BLOCKS
-    assert f"{fit.n_blocks} blocks of {fit.block_days} days" in fit.se_method
+    # the blocks are cut from the first calendar day: the last holds what is left of the span
+    offsets = jackknife.day_offsets(days)
+    span = int(offsets.max()) + 1
+    assert fit.last_block_days == span - (fit.n_blocks - 1) * fit.block_days < fit.block_days
+    last = jackknife.block_index(offsets, fit.block_days) == fit.n_blocks - 1
+    assert offsets[last].min() >= span - fit.last_block_days
+    assert jackknife.blocks_phrase(fit.n_blocks, fit.block_days, fit.last_block_days) in (
+        fit.se_method)
+    assert fit.as_dict()["last_block_days"] == fit.last_block_days
     assert month.n_blocks == 36 and month.block_days == 0
     t = stats.t.ppf(0.975, fit.n_blocks - 1)
     assert fit.beta_ci[1] - fit.beta == pytest.approx(t * fit.beta_se)
@@ -233,12 +258,17 @@ def test_pooled_interval_kinds(small_network):
     assert block.n_blocks == len(np.unique(offsets // choice.block_days))
     assert block.interval_df == block.n_blocks - 1
     assert f"{block.n_blocks} blocks of {block.block_days} days" in block.se_method
+    assert block.last_block_days == int(offsets.max()) + 1 - (
+        int(offsets.max()) // choice.block_days * choice.block_days)
+    assert jackknife.blocks_phrase(block.n_blocks, block.block_days, block.last_block_days) in (
+        block.se_method)
     q = stats.t.ppf(0.975, block.n_blocks - 1)
     se = math.sqrt(block.covariance[-1, -1])
     assert block.beta_ci == pytest.approx((block.beta - q * se, block.beta + q * se))
     d = block.as_dict()
-    assert (d["interval"], d["n_blocks"], d["block_days"], d["interval_df"]) == (
-        "block", block.n_blocks, block.block_days, block.n_blocks - 1)
+    assert (d["interval"], d["n_blocks"], d["block_days"], d["last_block_days"],
+            d["interval_df"]) == ("block", block.n_blocks, block.block_days,
+                                  block.last_block_days, block.n_blocks - 1)
     with pytest.raises(SquealError, match="interval must be one of"):
         pooled.fit_pooled(frames, kappa, interval="bootstrap")
 

@@ -128,8 +128,9 @@ def add_interval_argument(p) -> None:
                    help="how the intervals of alpha, beta are made: block (a delete-one-block "
                         "jackknife, blocks as long as the day residuals' persistence needs), "
                         "month (a delete-one-calendar-month jackknife) or days (independent "
-                        "days; too narrow for serially correlated days) (default: "
-                        "%(default)s)")
+                        "days: with --method mle quasi-binomial standard errors, the binomial "
+                        "ones scaled by the Pearson dispersion; too narrow for serially "
+                        "correlated days) (default: %(default)s)")
 
 
 def add_holdout_argument(p) -> None:

@@ -147,10 +147,11 @@ class SquealFit(results.Reported):
         The independent-days covariance (kept for comparison).
     interval : str
         ``"block"``, ``"month"`` or ``"days"`` (:data:`INTERVALS`): the kind used.
-    n_blocks, block_days : int
+    n_blocks, block_days, last_block_days : int
         Groups of the jackknife (blocks or months; 0 for independent days) and, for
         ``"block"``, the block length [days] chosen from the data
-        (:func:`squeal.stats.jackknife.choose_block_days`).
+        (:func:`squeal.stats.jackknife.choose_block_days`) and the length of the last block,
+        shorter unless the blocks divide the span (:func:`squeal.stats.jackknife.last_block_days`).
     persistence_c, persistence_phi : float
         The residuals' persistence behind that choice (:func:`squeal.stats.jackknife.persistence`;
         NaN unless ``"block"``).
@@ -200,6 +201,7 @@ class SquealFit(results.Reported):
     interval: str = "days"
     n_blocks: int = 0
     block_days: int = 0
+    last_block_days: int = 0
     persistence_c: float = math.nan
     persistence_phi: float = math.nan
     mu_bar: float = math.nan
@@ -369,7 +371,7 @@ FIT_FIELDS = (
 FIT_SUMMARY_FIELDS = tuple({f.key: f for f in FIT_FIELDS}[k] for k in (
     "corr_alpha_beta", "dispersion", "dispersion_bin_means", "log_likelihood", "aic",
     "r2_pearson", "r2_determination", "kappa", "confidence", "n_days", "n_months",
-    "n_blocks", "block_days", "joint_quantile", "n_passes_fitted", "n_squeal"))
+    "n_blocks", "block_days", "last_block_days", "joint_quantile", "n_passes_fitted", "n_squeal"))
 SquealFit.FIELDS = FIT_FIELDS
 SquealFit.PARTS = ("bins",)
 
@@ -584,6 +586,7 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
             models.friction_from_humidity(days["rh_percent"].to_numpy(float), mu_intercept,
                                           mu_slope))),
         block_days=0 if block is None else block.block_days,
+        last_block_days=0 if block is None else block.last_block_days,
         persistence_c=math.nan if block is None else block.c,
         persistence_phi=math.nan if block is None else block.phi,
         r2_determination=r2_determination,

@@ -59,6 +59,7 @@ INTERVAL_FIELDS = (
     Field("interval", "interval kind (block, month or days)"),
     Field("n_blocks", "groups of the jackknife (blocks or months)", "d"),
     Field("block_days", "block length of the block jackknife", "d", "days"),
+    Field("last_block_days", "length of the last block", "d", "days"),
     Field("interval_df", "degrees of freedom of the intervals' t", ".0f"),
 )
 
@@ -191,13 +192,31 @@ def block_calibration(block_days, n_groups, c: float, phi: float,
 @dataclass(frozen=True)
 class BlockChoice:
     """The block of a delete-one-block jackknife chosen from a day table's residuals:
-    ``block_days`` [days], the fitted persistence ``c``, ``phi`` (:func:`persistence`) and
-    ``variance_share`` R(block_days) (:func:`block_variance_share`)."""
+    ``block_days`` [days], the fitted persistence ``c``, ``phi`` (:func:`persistence`),
+    ``variance_share`` R(block_days) (:func:`block_variance_share`) and the ``span_days`` of
+    calendar days the blocks are cut from."""
 
     block_days: int
     c: float
     phi: float
     variance_share: float
+    span_days: int
+
+    @property
+    def last_block_days(self) -> int:
+        """Length of the last block [days] (:func:`last_block_days`)."""
+        return last_block_days(self.span_days, self.block_days)
+
+
+def last_block_days(span_days: int, block_days: int) -> int:
+    """Length [days] of the last block when ``span_days`` calendar days are cut into blocks of
+    ``block_days`` from the first day (:func:`block_index`): ``block_days`` when they divide the
+    span, else the remainder. The last block is a group of the jackknife like the others.
+
+    >>> last_block_days(1095, 136), last_block_days(1088, 136), last_block_days(730, 91)
+    (7, 136, 2)
+    """
+    return int(span_days) - (int(span_days) - 1) // int(block_days) * int(block_days)
 
 
 def choose_block_days(offsets, residuals, share: float = BLOCK_VARIANCE_SHARE,
@@ -217,7 +236,7 @@ def choose_block_days(offsets, residuals, share: float = BLOCK_VARIANCE_SHARE,
     b = np.arange(1, longest + 1)
     enough = np.flatnonzero(block_variance_share(b, c, phi) >= share)
     block = int(b[enough[0]]) if enough.size else longest
-    return BlockChoice(block, c, phi, float(block_variance_share(block, c, phi)))
+    return BlockChoice(block, c, phi, float(block_variance_share(block, c, phi)), span)
 
 
 def block_index(offsets, block_days: int) -> np.ndarray:
@@ -255,8 +274,22 @@ def describe(n_groups: int, n_months: int, block: BlockChoice | None) -> str:
     """How a jackknife's intervals were made, in words (``SquealFit.se_method``)."""
     if block is None:
         return f"delete-one-month jackknife over {n_months} calendar months"
-    return (f"delete-one-block jackknife over {n_groups} blocks of {block.block_days} days "
+    return (f"delete-one-block jackknife over "
+            f"{blocks_phrase(n_groups, block.block_days, block.last_block_days)} "
             "(chosen from the residuals' persistence)")
+
+
+def blocks_phrase(n_blocks: int, block_days: int, last_block_days: int) -> str:
+    """A block jackknife's blocks in words, with the true length of the last one (the
+    ``n_blocks``, ``block_days`` and ``last_block_days`` of a fit).
+
+    >>> blocks_phrase(9, 136, 7)
+    '9 blocks of 136 days, the last of 7'
+    >>> blocks_phrase(8, 136, 136)
+    '8 blocks of 136 days'
+    """
+    tail = "" if last_block_days == block_days else f", the last of {last_block_days}"
+    return f"{n_blocks} blocks of {block_days} days{tail}"
 
 
 def bins_fit_estimates(rh_d, p_d, bin_d, group_d, n_bins, kappa, mu_intercept, mu_slope,

@@ -75,9 +75,10 @@ class PooledFit(Reported):
     se_method : str
     interval : str
         ``"block"``, ``"month"`` or ``"days"`` (module docstring).
-    n_blocks, block_days : int
-        Groups of the jackknife (blocks or months; 0 for ``"days"``) and the block length
-        [days] (0 unless ``"block"``); ``interval_df`` the t's degrees of freedom.
+    n_blocks, block_days, last_block_days : int
+        Groups of the jackknife (blocks or months; 0 for ``"days"``), the block length [days]
+        and the length of the last block, shorter unless the blocks divide the span (both 0
+        unless ``"block"``); ``interval_df`` the t's degrees of freedom.
     n_months : int
     dispersion : float
         Pearson chi^2 / df of the daily counts.
@@ -95,6 +96,7 @@ class PooledFit(Reported):
     interval: str
     n_blocks: int
     block_days: int
+    last_block_days: int
     n_months: int
     dispersion: float
     confidence: float
@@ -182,7 +184,8 @@ POOLED_FIELDS = (
 #: The statistics of the text/HTML report (the coefficient table and notes show the others).
 POOLED_SUMMARY_FIELDS = tuple({f.key: f for f in POOLED_FIELDS}[k] for k in (
     "dispersion", "confidence", "mu_intercept", "mu_slope_per_rh_percent", "n_sites", "n_days",
-    "n_months", "interval", "n_blocks", "block_days", "interval_df", "n_passes", "n_squeal"))
+    "n_months", "interval", "n_blocks", "block_days", "last_block_days", "interval_df", "n_passes",
+    "n_squeal"))
 PooledFit.FIELDS = POOLED_FIELDS
 
 
@@ -321,6 +324,7 @@ def fit_pooled(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float],
         beta=float(params[-1]), beta_ci=interval(len(sites)),
         kappa={s: float(kappa[s]) for s in sites}, covariance=cov, se_method=se_method,
         interval=kind, n_blocks=n_groups, block_days=0 if block is None else block.block_days,
+        last_block_days=0 if block is None else block.last_block_days,
         n_months=n_months, dispersion=scale, confidence=float(confidence),
         mu_intercept=float(mu_intercept), mu_slope_per_rh_percent=float(mu_slope_per_rh_percent),
         n_days=len(data), n_passes=int(data["n"].sum()), n_squeal=int(data["y"].sum()))

@@ -103,7 +103,8 @@ def fixed_block_fit(days: pd.DataFrame, fit: fitting.SquealFit, block_days: int)
     days fixed in advance (not chosen from the data; interval ``"fixed<b>"``), or None if a
     block's refit fails: the diagnosis of how long blocks must be."""
     days = days.loc[days["n_passes"] > 0]
-    groups = jackknife.block_index(jackknife.day_offsets(days), block_days)
+    offsets = jackknife.day_offsets(days)
+    groups = jackknife.block_index(offsets, block_days)
     estimates = fitting.group_estimates(
         days, fit.method, groups, len(fit.bins),
         fit.bin_width_percent, fit.kappa, fit.mu_intercept, fit.mu_slope_per_rh_percent,
@@ -114,6 +115,7 @@ def fixed_block_fit(days: pd.DataFrame, fit: fitting.SquealFit, block_days: int)
     q = float(stats.t.ppf(0.5 + fit.confidence / 2.0, len(estimates) - 1))
     return dataclasses.replace(
         fit, covariance=cov, n_blocks=len(estimates), block_days=int(block_days),
+        last_block_days=jackknife.last_block_days(int(offsets.max()) + 1, block_days),
         interval=f"fixed{int(block_days)}",
         alpha_ci=fitting.normal_interval(fit.alpha, cov[0, 0], q),
         beta_ci=fitting.normal_interval(fit.beta, cov[1, 1], q))
