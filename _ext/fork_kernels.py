@@ -8,7 +8,7 @@ build's CPU. This extension starts, once per build, a *zygote*: a
 process that imports those libraries (:data:`PRELOAD`) and nothing else -- no ``squeal``, no
 chapter code, no kernel -- and then only waits. Each kernel is a ``fork()`` of it, made to look
 exactly like a kernel jupyter_client would have started with ``python -m ipykernel_launcher -f
-<connection file>``: its own new process and session, the environment, working directory,
+<connection file>``: its own new process and process group, the environment, working directory,
 ``sys.argv`` and ``sys.path[0]`` that launch would have had, the reading process's stdout and
 stderr, ``/dev/null`` as stdin, a fresh seed for numpy's global random state, and the normal
 interpreter exit (non-daemon threads joined, ``atexit`` run). Nothing of one chapter can reach
@@ -125,7 +125,7 @@ def _become_kernel(request: dict, fds: list[int]) -> int:
     """In the forked child: turn into ``python -m ipykernel_launcher ...``; its exit code."""
     import runpy
 
-    os.setsid()  # its own session and process group, as jupyter_client's launch gives it
+    os.setsid()  # its own process group, as jupyter_client's launch gives it
     for target, fd in zip((0, 1, 2), fds, strict=True):
         os.dup2(fd, target)
     for fd in fds:

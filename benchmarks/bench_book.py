@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_book.py [--repeat 3] [--json out.json] [--results CSV]
 
 Each repeat runs, from the repository root, ``make book`` once after ``make clean`` and with
-``data/generated/`` removed (cold, the issue's definition: no build output, no chapter-time
+``data/generated/`` removed (cold: no build output, no chapter-time
 history, no stand-in campaign, no memoized results -- as on a fresh clone with the environment
 ready) and once more straight after (second: the stand-in, the memoized results of
 :mod:`squeal.cache.memo` and the chapter-time history are reused). Every build re-executes every
@@ -23,7 +23,7 @@ execution time and of the kernel CPU time) and the cold and second totals agains
 targets, and appends one row per build and per chapter to ``--results`` (default
 ``benchmarks/results/book.csv``; ``--results ''`` writes nothing).
 
-Targets (issue 11): cold <= 30 s, second <= 20 s on the project's 2-core machine.
+Targets: cold <= 30 s, second <= 20 s on the project's 2-core machine.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Runs :func:`squeal.studies.coverage.network_interval_study` -- N SYNTHETIC three-year campaigns of
 each
-site design of ``squeal simulate --sites 3`` (the issue-14 command's sites S01-S03), fitted by
+site design of ``squeal simulate --sites 3`` (its sites S01-S03), fitted by
 both methods (bins, mle) with every interval kind of :func:`squeal.stats.fitting.fit_squeal_model`
 (``block``: delete-one-block jackknife, blocks chosen from the residuals; ``month``: delete-one-
 calendar-month jackknife; ``days``: independent days; and, for the diagnosis, ``fixed<b>``:

@@ -3,7 +3,7 @@
 Times :func:`squeal.io.daytable.load_days` on the synthetic stand-in campaign (seed 0, 3 years)
 written as Parquet and as CSV, and, in the same run, a lower bound: numpy ``bincount`` over
 pre-parsed day indices (passes, squeals and speed sums per day -- the aggregation alone, with no
-reading, parsing or checking). Targets (issue 5): Parquet pipeline within 1 s and within 10x of
+reading, parsing or checking). Targets: Parquet pipeline within 1 s and within 10x of
 the bound on the project's 2-core machine.
 
     .venv/bin/python benchmarks/bench_fielddata.py [--repeat 5] [--keep DIR]

@@ -3,7 +3,7 @@
 Simulates the synthetic stand-in campaign (seed 0, 3 years), writes it as Parquet, and times the
 installed ``squeal fit --json`` command as a user runs it -- a new process each time, so Python
 start-up, imports, reading, validation, daily aggregation, binning, the fit and its
-delete-one-month jackknife are all included -- for both methods. Target (issue 6): under 3 s on
+delete-one-month jackknife are all included -- for both methods. Target: under 3 s on
 the project's 2-core machine. With ``--chapters`` it also times the field-fit and reproduction
 chapters under papermill at their book sizes (target: under 30 s each).
 

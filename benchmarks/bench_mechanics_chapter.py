@@ -1,4 +1,4 @@
-"""Time the mechanics chapter under papermill (issue 3: it must run in under 20 s).
+"""Time the mechanics chapter under papermill (target: under 20 s).
 
 Run from the repository root: ``.venv/bin/python benchmarks/bench_mechanics_chapter.py``.
 Exits with status 1 when the chapter takes longer than the target.

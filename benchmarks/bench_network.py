@@ -12,7 +12,7 @@ the peak memory of the process tree (resident set, sampled every 50 ms with psut
 - with ``--dask``: ``squeal days --by site --engine dask --workers 2`` (a local cluster of two
   worker processes, started and stopped by the run; its peak memory includes the workers).
 
-Goal (issue 14) at 10^8 rows: the engine within 2x the bare SQL's time and within 1.5 GB peak.
+Target at 10^8 rows: the engine within 2x the bare SQL's time and within 1.5 GB peak.
 
 The 10^9-row network (``--rows 1e9``) is not simulated afresh: it is ten copies of the 10^8-row
 network's files under new site ids (ten times the bytes and rows; copies, not hard links,
@@ -171,7 +171,7 @@ def main(argv=None) -> int:
         by = {r["pipeline"]: r for r in records if r["rows"] == n}
         engine, bare = by["squeal days --engine duckdb"], by["bare DuckDB SQL"]
         print(f"  engine / bare SQL: {engine['seconds'] / bare['seconds']:.2f} x time "
-              f"(goal <= 2), engine peak {engine['peak_mb']} MB (goal <= 1536 at 1e8)",
+              f"(target <= 2), engine peak {engine['peak_mb']} MB (target <= 1536 at 1e8)",
               flush=True)
     if args.results:
         args.results.parent.mkdir(parents=True, exist_ok=True)

@@ -1,5 +1,5 @@
 """Time the probabilistic-criterion and simple-vs-complex chapters under papermill at their book
-sample sizes (issue 4: each must run in under 20 s).
+sample sizes (target: each under 20 s).
 
 Run from the repository root: ``.venv/bin/python benchmarks/bench_probability_chapters.py``.
 Exits with status 1 when a chapter takes longer than the target.

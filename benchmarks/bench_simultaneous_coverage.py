@@ -1,4 +1,4 @@
-"""The issue's exact check, seed by seed: the literal commands of issue 14 at seeds 0 ... K-1.
+"""Simultaneous coverage, seed by seed: the two commands of a network fit at seeds 0 ... K-1.
 
 For each seed k this runs, as subprocesses of the worktree's ``squeal`` (nothing imported
 from the library does the fitting here, so it is the command a user types):

@@ -1,4 +1,4 @@
-"""A hostile user's bad and odd inputs through the NETWORK paths of ``squeal`` (issue 14).
+"""A hostile user's bad and odd inputs through the NETWORK paths of ``squeal``.
 
 Each case builds a fresh copy of a small synthetic network (3 sites, 3 zones, no truth.json
 unless the case puts one back: a user's own network has none), damages or twists it, and runs

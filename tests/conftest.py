@@ -19,7 +19,7 @@ settings.load_profile("squeal")
 NEEDS_CHROMIUM = ("test_html.py", "test_pdf.py", "test_report.py")
 
 
-def pytest_collection_modifyitems(session, config, items):
+def pytest_collection_modifyitems(config, items):
     """Stop with one line, not a traceback per test, when a collected test needs a missing
     Chromium (``make test`` installs it first, see .ci/system-needs)."""
     if Path(CHROMIUM).is_file():

@@ -50,7 +50,8 @@ def test_linear_theory_numbers(glued, library):
 
 @pytest.mark.chapter
 def test_simulation_agrees_with_linear_theory(glued):
-    # the acceptance criteria, as the chapter reports them
+    # growth rates within 5 % of eq (5), the simulated boundary within 2 % of S = 0, as the
+    # chapter reports them
     assert glued["growth_sim"] == pytest.approx(glued["growth_nominal"], rel=0.05)
     assert glued["growth_sim_stable"] == pytest.approx(glued["growth_stable"], rel=0.05)
     assert glued["growth_sim"] > 0 > glued["growth_sim_stable"]

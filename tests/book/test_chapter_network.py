@@ -221,7 +221,7 @@ def test_coverage_numbers_are_the_committed_study(glued):
 
 @pytest.mark.chapter
 def test_simultaneous_coverage_numbers_are_the_committed_rows(glued):
-    """The issue's check over seeds: every glued number is the committed rows' summary, and
+    """Simultaneous coverage over seeds: every glued number is the committed rows' summary, and
     what the prose says of them holds."""
     from squeal.studies import simultaneous_coverage
 
@@ -251,7 +251,7 @@ def test_simultaneous_coverage_numbers_are_the_committed_rows(glued):
         within = all(((cov[f"{n}_coverage"] - fitting.CONFIDENCE).abs()
                       <= 2 * cov[f"{n}_coverage_mc_se"]).all() for n in ("alpha", "beta"))
         assert glued[f"ex_each_within_{m}"] == ("all" if within else "not all")
-    # the issue's own command at seed 0: the bins fit misses at S01 only, as reported
+    # the commands at the default seed 0: the bins fit misses at S01 only, as reported
     assert glued["ex_ref_result_bins"] == "fails" and glued["ex_ref_missed_bins"] == "S01"
     s01 = sites[(sites["seed"] == 0) & (sites["site"] == "S01") & (sites["method"] == "bins")]
     assert round(float(s01["alpha"].iloc[0]), 3) == 1.423

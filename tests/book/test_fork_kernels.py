@@ -71,7 +71,7 @@ def test_each_kernel_is_a_fresh_fork_that_sees_nothing_of_another(zygote):
         # a child of the zygote, not of this process; scipy was imported before the fork
         assert int(parent1) == zygote.pid and int(pid1) == km1.provisioner.pid
         assert preloaded == "True"
-        # its own session: jupyter_client signals the kernel's process group
+        # its own process group (os.setsid), which jupyter_client signals
         assert os.getpgid(int(pid1)) == int(pid1)
         km2, kc2 = _start()
         try:

@@ -16,7 +16,7 @@ def squeal(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([str(SQUEAL), *args], capture_output=True, text=True, timeout=120)
 
 
-def test_predict_json_gives_issue_values():
+def test_predict_json_gives_the_published_models_values():
     result = squeal("predict", "--rh", "0", "100", "--json")
     assert result.returncode == 0, result.stderr
     out = json.loads(result.stdout)

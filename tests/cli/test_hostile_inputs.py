@@ -1,6 +1,7 @@
-"""Regression tests of issue 10's classes: every input is read exactly, or refused in one line.
+"""Regression tests by class of hostile input: every input is read exactly, or refused in one
+line.
 
-Each test is one class of the issue (offsets, zones, text files, implausible values, option
+Each test is one class (offsets, zones, text files, implausible values, option
 ranges, tracebacks): exit status 0 with the numbers the input implies, or 2 with one line naming
 file, line and column -- never a traceback, never a silently misread row.
 """

@@ -25,7 +25,7 @@ def test_kappa_matches_eq15():
     assert math.isclose(kappa, 1.8394665916, rel_tol=1e-9)
 
 
-def test_issue_values_of_p():
+def test_published_models_values_of_p():
     p = models.squeal_probability_vs_humidity([0.0, 100.0])
     np.testing.assert_allclose(p, [0.0264, 0.0590], atol=5e-5)
 

@@ -404,7 +404,7 @@ def test_cli_folder_of_many_sites_needs_by_site(net):
 
 
 def test_cli_simulate_and_fit_recover_each_site(tmp_path):
-    """The issue's 'Done when': simulate --sites 3, fit --by site --json recovers each
+    """simulate --sites 3, then fit --by site --json, recovers each
     site's alpha and beta: the 95 % intervals cover what the fit estimates on this generator
     (the target of truth.json, squeal.studies.recovery.closed_form_target), which the report gives
     beside the generating values."""

@@ -78,7 +78,7 @@ def test_r2_distribution_figure_draws_both_panels():
 
 # --- the target of a fit of synthetic data (closed_form_target) -----------------------------
 
-#: A site whose truncation shift is large (S02 of the issue's 3-site network, seed 0).
+#: A site whose truncation shift is large (S02 of the 3-site network of seed 0).
 SITE_DESIGN = dataclasses.replace(DESIGN, alpha=1.107, beta=-1.3107, axle_passes_per_day=1400.0)
 
 

@@ -1,4 +1,4 @@
-"""The issue's check over seeds (squeal.studies.simultaneous_coverage): the scoring of a small
+"""Simultaneous coverage over seeds (squeal.studies.simultaneous_coverage): the scoring of a small
 hand-made table
 whose answers are worked out by hand, and the rows parsed from a real ``squeal fit --by site
 --json`` run, whose covers flags must agree with its own interval ends and targets."""

@@ -16,10 +16,10 @@ the targets they should contain and the covers flags ``squeal fit`` reports itse
 :func:`simultaneous_coverage_summary` scores those rows (an :class:`SimultaneousCoverage`): per
 site and method
 the coverage of alpha, beta, both, and the joint region, each with its Monte Carlo standard
-error sqrt(p (1 - p) / K); per method the share of seeds at which the issue's check passes
-(every site's alpha and beta intervals contain the target; the variant: every site's joint
+error sqrt(p (1 - p) / K); per method the share of seeds at which the simultaneous check
+passes (every site's alpha and beta intervals contain the target; the variant: every site's joint
 region does), against the share expected if the sites' misses were independent (the product
-of the sites' rates); and where the reference seed (0, the issue's own command) stands.
+of the sites' rates); and where the reference seed (0, the default of ``--seed``) stands.
 Every network here is SYNTHETIC.
 """
 
@@ -139,8 +139,8 @@ def _checked(sites: pd.DataFrame) -> pd.DataFrame:
 
 def site_coverage(sites: pd.DataFrame) -> pd.DataFrame:
     """Per (method, site) of :func:`site_rows` rows: ``n_seeds``, the share of seeds whose
-    interval contains the target for alpha, beta, both (``both``: the issue's check at that
-    site) and the joint region, each with its Monte Carlo standard error (``*_mc_se``), and
+    interval contains the target for alpha, beta, both (``both``: the simultaneous check at
+    that site) and the joint region, each with its Monte Carlo standard error (``*_mc_se``), and
     ``n_errors`` (seeds without a fit, counted as misses)."""
     sites = _checked(sites)
     out = {}
@@ -158,7 +158,8 @@ def site_coverage(sites: pd.DataFrame) -> pd.DataFrame:
 def check_rates(sites: pd.DataFrame, pooled: pd.DataFrame | None = None) -> pd.DataFrame:
     """Per method: ``n_seeds``, ``n_sites``, ``n_site_misses`` (site-seeds whose alpha or
     beta interval misses) and ``n_both_miss`` (both miss); ``pass_rate``, the share of seeds
-    at which every site's alpha and beta intervals contain its target (the issue's check), and
+    at which every site's alpha and beta intervals contain its target (the simultaneous
+    check), and
     ``independent_rate``, the product of the sites' rates of :func:`site_coverage` (what the
     pass rate would be if the sites missed independently), each with its standard error
     (``*_se``: binomial, and delta method for the product); ``joint_pass_rate`` and
@@ -190,13 +191,13 @@ def check_rates(sites: pd.DataFrame, pooled: pd.DataFrame | None = None) -> pd.D
 
 
 def seed_position(sites: pd.DataFrame, seed: int = 0, site: str = "S01") -> pd.DataFrame:
-    """Where ``site`` at ``seed`` (the issue's own command: seed 0) stands among the seeds, per
+    """Where ``site`` at ``seed`` (seed 0: the default of ``--seed``) stands among the seeds, per
     method: ``beta_deviation`` (estimate - target), ``beta_deviation_sd`` (the standard
     deviation of that deviation over the seeds at that site, each seed its own network),
     ``beta_z`` (their ratio), ``beta_share_as_far`` (share of seeds at that site whose
     |deviation| is at least as large); ``beta_t`` (deviation / the fit's own standard error)
     with ``beta_t_share_as_far``; ``beta_se_share_below``, the share of seeds at that site
-    whose standard error of beta is smaller than the reference's; and whether the issue's
+    whose standard error of beta is smaller than the reference's; and whether the simultaneous
     check passes at that seed (``check_passes``: every site's alpha and beta intervals contain
     the target)."""
     sites = _checked(sites)
@@ -261,8 +262,8 @@ def seed_table(sites: pd.DataFrame, seed: int = 0, decimals: int = 3) -> pd.Data
 
 @dataclasses.dataclass(frozen=True)
 class SimultaneousCoverage(results.Reported):
-    """The issue's check over seeds (:func:`simultaneous_coverage_summary`): ``to_frame()`` the pass
-    rates per method (:func:`check_rates`), ``sites`` the per-site coverage (:func:`site_
+    """Simultaneous coverage over seeds (:func:`simultaneous_coverage_summary`): ``to_frame()``
+    the pass rates per method (:func:`check_rates`), ``sites`` the per-site coverage (:func:`site_
     coverage`), ``position`` the reference seed's place (:func:`seed_position`)."""
 
     checks: pd.DataFrame
@@ -299,7 +300,7 @@ class SimultaneousCoverage(results.Reported):
 
         sites = self.sites.reset_index().set_index("site")
         return results.Summary(
-            f"The issue's check at seeds {self.first_seed}-{self.last_seed} "
+            f"Every site's intervals at once, at seeds {self.first_seed}-{self.last_seed} "
             "(squeal simulate --sites 3 --seed k; squeal fit --by site --json)",
             [results.Table(self.checks, "pass rates", fmt(self.checks)),
              results.Table(sites, "per site", fmt(sites)),
