@@ -38,8 +38,8 @@ ALLOWED = {
 #: What is scanned, as glob patterns below the repository root.
 SCANNED = ("README.md", "CONTRIBUTING.md", "CITATION.cff", "LICENSE", "Makefile",
            "pyproject.toml", "_config.yml", "_toc.yml", "chapters/*.md", "data/README.md",
-           "benchmarks/README.md", "benchmarks/**/*.py", "src/**/*.py", "_ext/**/*.py",
-           "tests/**/*.py", ".ci/*")
+           "benchmarks/README.md", "benchmarks/**/*.py", "src/**/*.py", "src/**/*.md",
+           "_ext/**/*.py", "tests/**/*.py", ".ci/*")
 
 #: This file names the words in order to find them.
 THIS_FILE = Path(__file__).resolve()
@@ -80,7 +80,8 @@ def test_the_word_pattern_finds_words_and_identifier_parts():
 def test_the_scan_covers_the_product():
     files = {p.relative_to(ROOT).as_posix() for p in scanned_files()}
     for expected in ("README.md", "CONTRIBUTING.md", "data/README.md", "benchmarks/README.md",
-                     "chapters/network.md", "src/squeal/cli/__init__.py", "tests/conftest.py"):
+                     "chapters/network.md", "src/squeal/cli/__init__.py",
+                     "src/squeal/report/template.md", "tests/conftest.py"):
         assert expected in files
     assert sum(f.startswith("src/squeal/") for f in files) > 40
     assert sum(f.startswith("chapters/") for f in files) > 8
