@@ -2,6 +2,8 @@
 
 This module holds the paper's *final* model, the one behind its Figure 7:
 
+- :class:`SquealModel` and :data:`PAPER_MODEL` -- the model's published parameters of
+  eqs (14)-(16) as one value, looked up once from :data:`squeal.paper.PAPER_PARAMETERS`;
 - :func:`friction_from_humidity` -- eq (14), a straight line mu(H);
 - :func:`speed_ratio_kappa` -- eq (15), kappa = <V> / (sigma_V sqrt 2);
 - :func:`squeal_probability_complex` -- eqs (8), (12), (13) and (16) combined,
@@ -15,6 +17,9 @@ How eqs (8), (12) and (13) collapse to that form is derived in the chapter
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.special import ndtr
 
@@ -23,6 +28,66 @@ from squeal.paper import paper_value
 SQRT2 = np.sqrt(2.0)
 #: sqrt(2 pi), the normal density's constant (the value scipy.stats.norm uses).
 SQRT_2PI = np.sqrt(2.0 * np.pi)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SquealModel:
+    """The parameters of the paper's final model, eqs (14)-(16), as one value.
+
+    :data:`PAPER_MODEL` is the set the paper publishes; a fitted or changed set is
+    ``PAPER_MODEL.replace(alpha=..., beta=...)``. Functions that need more than one of these
+    numbers take the whole object (``model=PAPER_MODEL``).
+
+    Attributes
+    ----------
+    mu_intercept : float
+        Friction coefficient at 0 % relative humidity [-], eq (14): 0.6.
+    mu_slope_per_rh_percent : float
+        Change of friction coefficient per % relative humidity [1/%], eq (14): -0.0022.
+    mean_speed_kmh : float
+        Mean axle-pass speed <V> [km/h], text before eq (15): 37.2.
+    sd_speed_kmh : float
+        Standard deviation of axle-pass speed sigma_V [km/h], > 0, text before eq (15): 14.3.
+    alpha : float
+        Intercept of the cornering-parameter combination alpha + beta mu [-], eq (16): 1.19.
+    beta : float
+        Coefficient of mu in that combination [-], eq (16): -1.20.
+    s_crit : float
+        Critical system damping S_crit of eq (6) [N s/m]; the complex model takes it as 0.
+
+    >>> PAPER_MODEL.alpha, PAPER_MODEL.beta
+    (1.19, -1.2)
+    >>> round(PAPER_MODEL.kappa, 4)
+    1.8395
+    >>> PAPER_MODEL.replace(alpha=1.0).alpha
+    1.0
+    """
+
+    mu_intercept: float
+    mu_slope_per_rh_percent: float
+    mean_speed_kmh: float
+    sd_speed_kmh: float
+    alpha: float
+    beta: float
+    s_crit: float
+
+    @classmethod
+    def published(cls) -> SquealModel:
+        """The parameter set the paper publishes, from :data:`squeal.paper.PAPER_PARAMETERS`."""
+        return cls(**{f.name: paper_value(f.name) for f in dataclasses.fields(cls)})
+
+    def replace(self, **changes) -> SquealModel:
+        """A copy with ``changes`` (field name -> value), e.g. fitted alpha and beta."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def kappa(self) -> float:
+        """<V> / (sigma_V sqrt 2) of eq (15) [-] (:func:`speed_ratio_kappa`)."""
+        return float(speed_ratio_kappa(self.mean_speed_kmh, self.sd_speed_kmh))
+
+
+#: The paper's published model, eqs (14)-(16).
+PAPER_MODEL = SquealModel.published()
 
 
 def standard_normal_pdf(z):
@@ -40,8 +105,8 @@ def standard_normal_pdf(z):
 
 def friction_from_humidity(
     rh_percent,
-    mu_intercept: float = paper_value("mu_intercept"),
-    mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+    mu_intercept: float = PAPER_MODEL.mu_intercept,
+    mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
 ):
     """Friction coefficient at relative humidity ``rh_percent``, eq (14).
 
@@ -96,12 +161,7 @@ def erf_argument_complex(mu, alpha, beta, kappa):
     return alpha + beta * np.asarray(mu, dtype=float) - kappa
 
 
-def squeal_probability_complex(
-    mu,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    kappa: float | None = None,
-):
+def squeal_probability_complex(mu, alpha: float, beta: float, kappa: float):
     """Probability of squeal per axle pass of the complex model, eqs (8), (12), (13), (16).
 
     P = 1/2 [1 + erf(alpha + beta mu - kappa)] = Phi(sqrt 2 (alpha + beta mu - kappa)),
@@ -115,40 +175,41 @@ def squeal_probability_complex(
     mu : array_like
         Friction coefficient [-].
     alpha, beta : float
-        The fitted combination of eq (16), alpha + beta mu [-]; default 1.19 and -1.20.
-    kappa : float, optional
-        <V>/(sigma_V sqrt 2) [-], eq (15). Default: from the paper's 37.2 and 14.3 km/h.
+        The fitted combination of eq (16), alpha + beta mu [-]; the paper's 1.19 and -1.20.
+    kappa : float
+        <V>/(sigma_V sqrt 2) [-], eq (15); the paper's from 37.2 and 14.3 km/h.
 
     Returns
     -------
     numpy.ndarray or float
         Probability that one axle pass squeals [-].
 
-    >>> round(float(squeal_probability_complex(0.6)), 4)
+    >>> m = PAPER_MODEL
+    >>> round(float(squeal_probability_complex(0.6, m.alpha, m.beta, m.kappa)), 4)
     0.0264
     """
-    if kappa is None:
-        kappa = speed_ratio_kappa(paper_value("mean_speed_kmh"), paper_value("sd_speed_kmh"))
     return ndtr(SQRT2 * erf_argument_complex(mu, alpha, beta, kappa))
 
 
-def squeal_probability_vs_humidity(
-    rh_percent,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
-    mu_intercept: float = paper_value("mu_intercept"),
-    mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-):
+def squeal_probability_vs_humidity(rh_percent, model: SquealModel = PAPER_MODEL):
     """P(squeal per axle pass) at relative humidity ``rh_percent``: eq (14) into eq (16).
+
+    Parameters
+    ----------
+    rh_percent : array_like
+        Relative humidity of the air [%].
+    model : SquealModel
+        Friction line (eq 14), speed statistics (eq 15) and alpha, beta (eq 16); default the
+        paper's.
 
     >>> [round(float(p), 4) for p in squeal_probability_vs_humidity([0, 100])]
     [0.0264, 0.059]
+    >>> round(float(squeal_probability_vs_humidity(0, PAPER_MODEL.replace(alpha=1.0))), 4)
+    0.0137
     """
-    mu = friction_from_humidity(rh_percent, mu_intercept, mu_slope_per_rh_percent)
-    kappa = speed_ratio_kappa(mean_speed_kmh, sd_speed_kmh)
-    return squeal_probability_complex(mu, alpha, beta, kappa)
+    mu = friction_from_humidity(rh_percent, model.mu_intercept, model.mu_slope_per_rh_percent)
+    kappa = speed_ratio_kappa(model.mean_speed_kmh, model.sd_speed_kmh)
+    return squeal_probability_complex(mu, model.alpha, model.beta, kappa)
 
 
 def squeal_probability_simple(
@@ -197,17 +258,13 @@ def squeal_probability_simple(
     return ndtr(SQRT2 * z)
 
 
-def threshold_speed_kmh(
-    mu,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
-):
+def threshold_speed_kmh(mu, model: SquealModel = PAPER_MODEL):
     """Speed V*(mu) = sqrt2 sigma_V (alpha + beta mu) below which a pass squeals [km/h].
 
     With eq (16) read as exact, eq (11) gives S < 0 exactly when V < V*(mu) (for dX/dV > 0).
+    Of ``model`` (default the paper's) it uses alpha, beta and ``sd_speed_kmh``.
 
     >>> round(float(threshold_speed_kmh(0.6)), 3)
     9.505
     """
-    return SQRT2 * sd_speed_kmh * (alpha + beta * np.asarray(mu, dtype=float))
+    return SQRT2 * model.sd_speed_kmh * (model.alpha + model.beta * np.asarray(mu, dtype=float))

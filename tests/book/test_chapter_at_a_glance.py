@@ -32,5 +32,6 @@ def test_at_a_glance_parameters_can_be_overridden():
     assert math.isclose(glued["kappa"], 50.0 / (10.0 * math.sqrt(2.0)))
     assert math.isclose(
         glued["p_dry"],
-        models.squeal_probability_vs_humidity(0.0, mean_speed_kmh=50.0, sd_speed_kmh=10.0),
+        models.squeal_probability_vs_humidity(
+            0.0, models.PAPER_MODEL.replace(mean_speed_kmh=50.0, sd_speed_kmh=10.0)),
     )

@@ -103,8 +103,8 @@ def test_sensitivity_and_identifiability(glued):
     assert glued["jacobian_rank"] == 2
     assert glued["singular_ratio_3"] < 1e-10
     assert glued["compensation_max_diff"] < 1e-12
-    p_fast = models.squeal_probability_vs_humidity([0.0, 100.0],
-                                                   mean_speed_kmh=glued["fast_kmh"])
+    p_fast = models.squeal_probability_vs_humidity(
+        [0.0, 100.0], models.PAPER_MODEL.replace(mean_speed_kmh=glued["fast_kmh"]))
     assert glued["fast_kmh"] > 37.2
     assert math.isclose(glued["p_fast_dry"], p_fast[0]) and glued["p_fast_dry"] < 0.0264
     for name in ("fig_simple_model", "fig_eq16_family", "fig_sensitivity"):

@@ -22,6 +22,8 @@ from squeal.physics import railtemperature
 from squeal.stats import fitting, rivals, speedthreshold
 from squeal.studies import recovery, synthetic
 
+#: The paper's eq (16) and sigma_V, written out.
+AT_PAPER = models.PAPER_MODEL.replace(alpha=1.19, beta=-1.20, sd_speed_kmh=14.3)
 KAPPA = float(models.speed_ratio_kappa(paper_value("mean_speed_kmh"),
                                        paper_value("sd_speed_kmh")))
 
@@ -64,7 +66,7 @@ def test_speed_threshold_check():
     n = 60_000
     v, h = rng.normal(37.2, 14.3, n), rng.uniform(10, 100, n)
     mu = models.friction_from_humidity(h) + 0.03 * rng.standard_normal(n)
-    squeal = v < models.threshold_speed_kmh(mu, 1.19, -1.20, 14.3)
+    squeal = v < models.threshold_speed_kmh(mu, AT_PAPER)
     check = speedthreshold.check_speed_threshold(v, squeal, h, 1.19, -1.20, 14.3)
     out = json.loads(check.to_json())
     assert out == json.loads(json.dumps(check.as_dict()))
@@ -256,8 +258,8 @@ def small_network(tmp_path_factory):
 def _speed_check(request):
     rng = np.random.default_rng(3)
     v, h = rng.normal(37.2, 14.3, 20_000), rng.uniform(10, 100, 20_000)
-    squeal = v < models.threshold_speed_kmh(models.friction_from_humidity(h), 1.19, -1.20,
-                                                 14.3) + rng.normal(0, 2, v.size)
+    squeal = v < models.threshold_speed_kmh(models.friction_from_humidity(h),
+                                            AT_PAPER) + rng.normal(0, 2, v.size)
     return speedthreshold.check_speed_threshold(v, squeal, h, 1.19, -1.20, 14.3)
 
 

@@ -14,6 +14,7 @@ from scipy import stats
 from scipy.special import erf
 
 from squeal import models
+from squeal.models import PAPER_MODEL
 from squeal.paper import paper_value
 from squeal.physics import contact, dynamics, probability, simple_complex
 
@@ -156,7 +157,8 @@ def test_inverse_friction_line_over_the_paper_range():
 @given(st.floats(-3, 3), st.floats(-3, 3), st.floats(0.05, 1.0), st.floats(-20, 100),
        st.floats(1, 40))
 def test_scaled_damping_gives_the_published_probability(alpha, beta, mu, mean_v, sd_v):
-    mean_s, sd_s = probability.scaled_system_damping_moments(mu, alpha, beta, mean_v, sd_v)
+    model = PAPER_MODEL.replace(alpha=alpha, beta=beta, mean_speed_kmh=mean_v, sd_speed_kmh=sd_v)
+    mean_s, sd_s = probability.scaled_system_damping_moments(mu, model)
     p = probability.squeal_probability_normal(mean_s, sd_s)
     kappa = models.speed_ratio_kappa(mean_v, sd_v)
     expected = models.squeal_probability_complex(mu, alpha, beta, kappa)
@@ -182,13 +184,17 @@ model_args = st.fixed_dictionaries({
 })
 
 
+def _p_at(rh_percent, **fields):
+    return models.squeal_probability_vs_humidity(rh_percent, PAPER_MODEL.replace(**fields))
+
+
 @given(model_args, st.floats(1e-3, 5))
 def test_published_model_is_monotone_in_each_argument(args, step):
-    p = models.squeal_probability_vs_humidity(**args)
+    p = _p_at(**args)
     assert 0.0 <= p <= 1.0
 
     def at(**change):
-        return models.squeal_probability_vs_humidity(**dict(args, **change))
+        return _p_at(**dict(args, **change))
 
     # faster trains: less squeal; more speed spread (with <V> > 0): more slow passes, more squeal
     assert at(mean_speed_kmh=args["mean_speed_kmh"] + step) <= p
@@ -205,11 +211,11 @@ def test_published_model_is_monotone_in_each_argument(args, step):
 
 
 def test_published_model_far_tails_are_finite():
-    tiny = models.squeal_probability_vs_humidity(0.0, alpha=-20.0, beta=0.0)
+    tiny = _p_at(0.0, alpha=-20.0, beta=0.0)
     assert 0.0 < tiny < 1e-170
     kappa = models.speed_ratio_kappa(37.2, 14.3)
     assert math.isclose(tiny, 0.5 * math.erfc(20.0 + kappa), rel_tol=1e-10)
-    assert models.squeal_probability_vs_humidity(0.0, alpha=40.0, beta=0.0) == 1.0
+    assert _p_at(0.0, alpha=40.0, beta=0.0) == 1.0
 
 
 # --- the simplified model, eq (9) ---------------------------------------------------------------
@@ -272,7 +278,7 @@ def test_monte_carlo_detects_a_wrong_closed_form():
     """The check has power: with the sqrt2 dropped from kappa the simulated P disagrees."""
     table = probability.monte_carlo_check_complex([0.0, 50.0, 100.0], n_passes=100_000, seed=3)
     mu = models.friction_from_humidity(table["rh_percent"])
-    wrong = models.squeal_probability_complex(mu, kappa=37.2 / 14.3)
+    wrong = models.squeal_probability_complex(mu, PAPER_MODEL.alpha, PAPER_MODEL.beta, 37.2 / 14.3)
     se = table["standard_error"]
     assert (np.abs(table["p_monte_carlo"] - wrong) / se > 3).all()
 
@@ -347,8 +353,9 @@ def test_normal_speed_law_reproduces_the_published_curve_and_others_do_not():
 def test_speed_law_probability_is_a_probability_and_falls_with_friction(law, mu, step, alpha,
                                                                          beta):
     """P(V < V*(mu)) for every speed law: in [0, 1], and (beta < 0) not rising with friction."""
-    p = probability.squeal_probability_speed_law(mu, alpha, beta, law=law)
-    higher = probability.squeal_probability_speed_law(mu + step, alpha, beta, law=law)
+    model = PAPER_MODEL.replace(alpha=alpha, beta=beta)
+    p = probability.squeal_probability_speed_law(mu, model, law=law)
+    higher = probability.squeal_probability_speed_law(mu + step, model, law=law)
     assert 0.0 <= p <= 1.0 and 0.0 <= higher <= 1.0
     assert higher <= p
 
@@ -416,14 +423,19 @@ def test_normal_approximation_check_is_exact_for_normal_and_wrong_for_skewed_sam
 def test_paper_constants_used_as_defaults():
     assert models.threshold_speed_kmh(0.0) == pytest.approx(
         math.sqrt(2) * paper_value("sd_speed_kmh") * paper_value("alpha"))
+    assert PAPER_MODEL == models.SquealModel.published()
+    for name in ("alpha", "beta", "mu_intercept", "mu_slope_per_rh_percent", "mean_speed_kmh",
+                 "sd_speed_kmh", "s_crit"):
+        assert getattr(PAPER_MODEL, name) == paper_value(name)
 
 
 @settings(max_examples=30)
 @given(st.floats(0.05, 1.0), st.floats(-3, 3), st.floats(-3, 3))
 def test_scaled_damping_criterion_is_the_speed_threshold(mu, alpha, beta):
     speeds = np.linspace(-20, 100, 241)
-    s = probability.scaled_system_damping_kmh(speeds, mu, alpha, beta)
-    v_star = models.threshold_speed_kmh(mu, alpha, beta)
+    model = PAPER_MODEL.replace(alpha=alpha, beta=beta)
+    s = probability.scaled_system_damping_kmh(speeds, mu, model)
+    v_star = models.threshold_speed_kmh(mu, model)
     np.testing.assert_array_equal(probability.squeals(s), speeds < v_star)
 
 
@@ -457,7 +469,7 @@ def test_fit_simple_model_recovers_a_known_margin_and_needs_a_positive_one():
 
 @given(st.floats(0.0, 3.0), st.floats(-3, 3), st.floats(-3, 3))
 def test_complex_model_from_eq16_refits_to_alpha_beta(gamma, alpha, beta):
-    par = simple_complex.complex_model_from_eq16(gamma, alpha, beta)
+    par = simple_complex.complex_model_from_eq16(gamma, PAPER_MODEL.replace(alpha=alpha, beta=beta))
     mu = np.linspace(0.38, 0.6, 1001)
     combination = simple_complex.eq16_combination(mu, **par)
     slope, intercept = np.polyfit(mu, combination, 1)
@@ -477,8 +489,8 @@ def test_probability_jacobian_matches_finite_differences_and_has_rank_2():
     base = {"alpha": 1.19, "beta": -1.20, "mean_speed_kmh": 37.2, "sd_speed_kmh": 14.3}
     for name in simple_complex.MODEL_PARAMETERS:
         h = 1e-6 * max(1.0, abs(base[name]))
-        up = models.squeal_probability_vs_humidity(rh, **dict(base, **{name: base[name] + h}))
-        down = models.squeal_probability_vs_humidity(rh, **dict(base, **{name: base[name] - h}))
+        up = _p_at(rh, **dict(base, **{name: base[name] + h}))
+        down = _p_at(rh, **dict(base, **{name: base[name] - h}))
         np.testing.assert_allclose(jac[name], (up - down) / (2 * h), rtol=1e-5, atol=1e-10)
     assert np.linalg.matrix_rank(jac.to_numpy(), tol=1e-10) == 2
 

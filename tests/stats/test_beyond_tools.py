@@ -19,6 +19,8 @@ from squeal.stats import diagnostics, fitting, overdispersion, speedthreshold
 from squeal.studies import synthetic
 
 MU0, MU1 = paper_value("mu_intercept"), paper_value("mu_slope_per_rh_percent")
+#: The paper's eq (16) and sigma_V, written out.
+AT_PAPER = models.PAPER_MODEL.replace(alpha=1.19, beta=-1.20, sd_speed_kmh=14.3)
 KAPPA = float(models.speed_ratio_kappa(paper_value("mean_speed_kmh"),
                                        paper_value("sd_speed_kmh")))
 
@@ -41,7 +43,7 @@ def literal_passes(n=200_000, scatter_sd=0.0, seed=0):
     v = rng.normal(37.2, 14.3, n)
     h = rng.uniform(10, 100, n)
     mu = MU0 + MU1 * h + scatter_sd * rng.standard_normal(n)
-    squeal = v < models.threshold_speed_kmh(mu, 1.19, -1.20, 14.3)
+    squeal = v < models.threshold_speed_kmh(mu, AT_PAPER)
     return v, squeal, h
 
 
@@ -50,7 +52,7 @@ def test_the_literal_model_passes_the_check():
     check = speedthreshold.check_speed_threshold(v, s, h, 1.19, -1.20, 14.3)
     assert check.share_squeal_above == 0.0
     assert check.v_star_min_kmh == pytest.approx(float(models.threshold_speed_kmh(
-        MU0 + MU1 * h.min(), 1.19, -1.2, 14.3)))
+        MU0 + MU1 * h.min(), AT_PAPER)))
     # a sharp threshold: the probit's transition is far narrower than the speed spread
     assert check.transition_width_kmh < 0.2
 

@@ -66,8 +66,7 @@ def test_squeal_follows_the_complex_model_rule(campaign):
     days = campaign.days.set_index("date")
     passes = campaign.passes
     day = passes["timestamp"].dt.tz_localize(None).dt.normalize()
-    v_star = models.threshold_speed_kmh(days.loc[day, "mu"].to_numpy(), DESIGN.alpha,
-                                             DESIGN.beta, DESIGN.sd_speed_kmh)
+    v_star = models.threshold_speed_kmh(days.loc[day, "mu"].to_numpy(), DESIGN.model)
     speed = passes["speed_kmh"].to_numpy()
     squeal = passes["squeal"].to_numpy()
     # recorded speeds are rounded to 0.1 km/h; the rule acted on the exact speed
@@ -90,13 +89,13 @@ def test_friction_is_eq14_plus_zero_mean_scatter(campaign):
 def test_exact_probability_is_close_to_the_closed_form():
     mu = np.linspace(0.38, 0.6, 23)  # RH 100 % to 0 % by eq (14)
     exact = synthetic.squeal_probability_per_pass(mu)
-    closed = models.squeal_probability_complex(mu)
+    closed = models.squeal_probability_complex(mu, DESIGN.alpha, DESIGN.beta, DESIGN.model.kappa)
     assert np.abs(exact - closed).max() < 0.002
     assert exact[-1] < closed[-1] and exact[0] > closed[0]  # truncation tilts the curve
     assert np.all(np.diff(exact) < 0)  # more friction, less squeal
     # a Monte Carlo check of the generator's own rule
     speeds = synthetic._speed_kmh(np.random.default_rng(0), 400_000, synthetic.CampaignDesign())
-    v_star = models.threshold_speed_kmh(0.49, DESIGN.alpha, DESIGN.beta, DESIGN.sd_speed_kmh)
+    v_star = models.threshold_speed_kmh(0.49, DESIGN.model)
     mc = (speeds < v_star).mean()
     assert mc == pytest.approx(float(synthetic.squeal_probability_per_pass(0.49)), abs=0.001)
 

@@ -25,6 +25,7 @@ import pandas as pd
 from squeal.analysis import site as site_analysis
 from squeal.errors import SquealError
 from squeal.io.engines.network_days import NETWORK_TOTAL_FIELDS
+from squeal.models import PAPER_MODEL
 from squeal.results import Field, Reported, Summary, Table, delegated
 from squeal.stats import fitting, pooled
 
@@ -286,9 +287,9 @@ def analyse_network(network, processes: int | None = None, truths: dict | None =
             pooled_fit = pooled.fit_pooled(
                 {s: f.table.days for s, f in fitted.items()},
                 {s: f.fit.kappa for s, f in fitted.items()},
-                mu_intercept=options.get("mu_intercept", fitting.paper_value("mu_intercept")),
+                mu_intercept=options.get("mu_intercept", PAPER_MODEL.mu_intercept),
                 mu_slope_per_rh_percent=options.get(
-                    "mu_slope_per_rh_percent", fitting.paper_value("mu_slope_per_rh_percent")))
+                    "mu_slope_per_rh_percent", PAPER_MODEL.mu_slope_per_rh_percent))
         except SquealError as err:
             pooled_error = str(err)
     else:

@@ -27,7 +27,7 @@ from squeal.cache import memo
 from squeal.errors import SquealError
 from squeal.io import daytable, manifest
 from squeal.io.passes import MAX_SPEED_KMH
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL
 from squeal.results import Field
 from squeal.stats import diagnostics, fitting
 
@@ -236,8 +236,8 @@ def analyse_campaign(files, **options) -> SiteAnalysis:
 def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.METHODS,
                  tz: str | None = None, lenient: bool = False, rejects_path=None,
                  bin_width_percent: float = 10.0,
-                 mu_intercept: float = paper_value("mu_intercept"),
-                 mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+                 mu_intercept: float = PAPER_MODEL.mu_intercept,
+                 mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                  holdout_from=None, max_speed_kmh: float = MAX_SPEED_KMH,
                  interval: str = fitting.DEFAULT_INTERVAL) -> SiteAnalysis:
     """Read a site's passes and weather once and fit eq (16) by each of ``methods``.
@@ -340,8 +340,8 @@ class SiteSpeedCheck:
 def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
                      rejects_path=None, max_speed_kmh: float = MAX_SPEED_KMH,
                      alpha: float | None = None, beta: float | None = None,
-                     mu_intercept: float = paper_value("mu_intercept"),
-                     mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+                     mu_intercept: float = PAPER_MODEL.mu_intercept,
+                     mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                      ) -> SiteSpeedCheck:
     """Read a site's passes (each with its speed) and weather, and test the complex model's
     speed threshold V*(H) pass by pass (:func:`squeal.stats.speedthreshold.check_speed_threshold`).

@@ -13,7 +13,6 @@ import math
 
 from squeal import models
 from squeal.errors import SquealError
-from squeal.paper import paper_value
 
 
 def finite_float(text: str) -> float:
@@ -107,9 +106,9 @@ def add_network_arguments(p) -> None:
 def add_mu_line_arguments(p) -> None:
     """--mu0, --mu1: the friction line mu(H) = mu0 + mu1 H of eq (14) (fit, compare,
     check-speed)."""
-    p.add_argument("--mu0", type=finite_float, default=paper_value("mu_intercept"),
+    p.add_argument("--mu0", type=finite_float, default=models.PAPER_MODEL.mu_intercept,
                    help="friction at 0 %% RH, eq (14) (default: %(default)s)")
-    p.add_argument("--mu1", type=finite_float, default=paper_value("mu_slope_per_rh_percent"),
+    p.add_argument("--mu1", type=finite_float, default=models.PAPER_MODEL.mu_slope_per_rh_percent,
                    help="change of friction per %% RH, eq (14) (default: %(default)s)")
 
 

@@ -9,7 +9,6 @@ import math
 from squeal import models
 from squeal.cli import options
 from squeal.errors import SquealError
-from squeal.paper import paper_value
 
 
 def add_predict(subparsers) -> None:
@@ -26,14 +25,14 @@ def add_predict(subparsers) -> None:
     p.add_argument("--rh", type=options.rh_percent, nargs="+", required=True, metavar="PERCENT",
                    help="relative humidity values [%%], 0-100")
     p.add_argument("--mean-speed-kmh", type=options.positive_float,
-                   default=paper_value("mean_speed_kmh"),
+                   default=models.PAPER_MODEL.mean_speed_kmh,
                    help="mean pass speed <V> [km/h], > 0 (default: %(default)s, the paper's)")
     p.add_argument("--sd-speed-kmh", type=options.positive_float,
-                   default=paper_value("sd_speed_kmh"),
+                   default=models.PAPER_MODEL.sd_speed_kmh,
                    help="standard deviation of pass speed [km/h] (default: %(default)s)")
-    p.add_argument("--alpha", type=options.finite_float, default=paper_value("alpha"),
+    p.add_argument("--alpha", type=options.finite_float, default=models.PAPER_MODEL.alpha,
                    help="eq (16) intercept (default: %(default)s)")
-    p.add_argument("--beta", type=options.finite_float, default=paper_value("beta"),
+    p.add_argument("--beta", type=options.finite_float, default=models.PAPER_MODEL.beta,
                    help="eq (16) coefficient of mu (default: %(default)s)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run_predict)

@@ -44,8 +44,7 @@ from scipy import stats
 from scipy.special import ndtr
 
 from squeal import models
-from squeal.models import SQRT2
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL, SQRT2, SquealModel
 from squeal.physics.dynamics import system_parameter_x
 
 KMH_PER_M_S = 3.6
@@ -57,7 +56,7 @@ SPEED_LAWS = ("normal", "truncated_normal", "gamma", "lognormal")
 # --- eqs (5)-(8): the criterion, one pass and n passes -----------------------------------------
 
 
-def squeals(system_damping, s_crit: float = paper_value("s_crit")):
+def squeals(system_damping, s_crit: float = PAPER_MODEL.s_crit):
     """The squeal criterion of eq (6): True where S < S_crit.
 
     Parameters
@@ -73,7 +72,7 @@ def squeals(system_damping, s_crit: float = paper_value("s_crit")):
     return np.asarray(system_damping, dtype=float) < s_crit
 
 
-def squeal_probability_normal(mean_s, sd_s, s_crit: float = paper_value("s_crit")):
+def squeal_probability_normal(mean_s, sd_s, s_crit: float = PAPER_MODEL.s_crit):
     """Probability that one pass squeals when S is normal, eq (8) divided by n.
 
     P = 1/2 [1 + erf((S_crit - <S>) / (sigma_S sqrt2))] = Phi((S_crit - <S>) / sigma_S),
@@ -203,7 +202,7 @@ def system_damping_sd_complex(mu, sd_speed_kmh, participation_p, dx_dspeed):
 
 def erf_argument_from_sensitivities(
     mu, mean_speed_kmh, sd_speed_kmh, damping_c, participation_p, x_offset, dx_dspeed, dx_dmu,
-    s_crit: float = paper_value("s_crit"),
+    s_crit: float = PAPER_MODEL.s_crit,
 ):
     """(S_crit - <S>) / (sigma_S sqrt2) of eq (8) with <S>, sigma_S from eqs (12), (13) [-]."""
     mean_s = system_damping_mean_complex(
@@ -216,13 +215,7 @@ def erf_argument_from_sensitivities(
 # --- eq (16) taken as exact: damping per pass in units of p**2 dX/dV -----------------------------
 
 
-def scaled_system_damping_kmh(
-    speed_kmh,
-    mu,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
-):
+def scaled_system_damping_kmh(speed_kmh, mu, model: SquealModel = PAPER_MODEL):
     """System damping of one pass divided by p**2 dX/dV|0: mu (V - V*(mu)) [km/h].
 
     From eq (11), S = mu p**2 dX/dV (V - V*(mu)) exactly once the c, A and dX/dmu terms are
@@ -237,22 +230,18 @@ def scaled_system_damping_kmh(
         Pass speed V [km/h].
     mu : array_like
         Friction coefficient [-], broadcast against ``speed_kmh``.
+    model : squeal.models.SquealModel
+        alpha, beta and sigma_V of V*(mu); default the paper's.
 
-    >>> float(scaled_system_damping_kmh(0.0, 0.5, alpha=1.0, beta=0.0, sd_speed_kmh=10.0 / SQRT2))
+    >>> m = PAPER_MODEL.replace(alpha=1.0, beta=0.0, sd_speed_kmh=10.0 / SQRT2)
+    >>> float(scaled_system_damping_kmh(0.0, 0.5, m))
     -5.0
     """
     mu = np.asarray(mu, dtype=float)
-    return mu * (np.asarray(speed_kmh, dtype=float)
-                 - models.threshold_speed_kmh(mu, alpha, beta, sd_speed_kmh))
+    return mu * (np.asarray(speed_kmh, dtype=float) - models.threshold_speed_kmh(mu, model))
 
 
-def scaled_system_damping_moments(
-    mu,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
-):
+def scaled_system_damping_moments(mu, model: SquealModel = PAPER_MODEL):
     """Mean and standard deviation of the scaled damping (eqs 12, 13 over p**2 dX/dV) [km/h].
 
     <S>/(p**2 dX/dV) = mu (<V> - V*(mu)) and sigma_S/(p**2 dX/dV) = mu sigma_V.
@@ -261,16 +250,16 @@ def scaled_system_damping_moments(
     [16.617, 8.58]
     """
     mu = np.asarray(mu, dtype=float)
-    mean = mu * (mean_speed_kmh - models.threshold_speed_kmh(mu, alpha, beta, sd_speed_kmh))
-    return mean, mu * sd_speed_kmh
+    mean = mu * (model.mean_speed_kmh - models.threshold_speed_kmh(mu, model))
+    return mean, mu * model.sd_speed_kmh
 
 
 # --- speed laws -------------------------------------------------------------------------------
 
 
 def speed_distribution(
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+    mean_speed_kmh: float = PAPER_MODEL.mean_speed_kmh,
+    sd_speed_kmh: float = PAPER_MODEL.sd_speed_kmh,
     law: str = "normal",
 ):
     """A frozen :mod:`scipy.stats` law of pass speed [km/h].
@@ -313,8 +302,8 @@ def speed_distribution(
 
 
 def negative_speed_fraction(
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+    mean_speed_kmh: float = PAPER_MODEL.mean_speed_kmh,
+    sd_speed_kmh: float = PAPER_MODEL.sd_speed_kmh,
 ):
     """Share of a normal speed law below zero, Phi(-<V>/sigma_V) [-].
 
@@ -324,14 +313,7 @@ def negative_speed_fraction(
     return ndtr(-np.asarray(mean_speed_kmh, dtype=float) / sd_speed_kmh)
 
 
-def squeal_probability_speed_law(
-    mu,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
-    law: str = "normal",
-):
+def squeal_probability_speed_law(mu, model: SquealModel = PAPER_MODEL, law: str = "normal"):
     """P(V < V*(mu)) under a chosen speed law, with V* from eq (16) as fitted by the paper [-].
 
     With the ``"normal"`` law this is the paper's P = 1/2 [1 + erf(alpha + beta mu - kappa)].
@@ -341,8 +323,8 @@ def squeal_probability_speed_law(
     >>> round(float(squeal_probability_speed_law(0.6)), 4)
     0.0264
     """
-    v_star = models.threshold_speed_kmh(mu, alpha, beta, sd_speed_kmh)
-    return speed_distribution(mean_speed_kmh, sd_speed_kmh, law).cdf(v_star)
+    v_star = models.threshold_speed_kmh(mu, model)
+    return speed_distribution(model.mean_speed_kmh, model.sd_speed_kmh, law).cdf(v_star)
 
 
 # --- Monte Carlo --------------------------------------------------------------------------------
@@ -380,7 +362,7 @@ class MonteCarloEstimate:
         return diff / se
 
 
-def monte_carlo_squeal_probability(system_damping, s_crit: float = paper_value("s_crit")):
+def monte_carlo_squeal_probability(system_damping, s_crit: float = PAPER_MODEL.s_crit):
     """Count the passes with S < S_crit (eq 6) among simulated dampings.
 
     >>> monte_carlo_squeal_probability([-1.0, 1.0, 2.0, -0.5]).probability
@@ -394,32 +376,30 @@ def simulate_scaled_damping_kmh(
     rng: np.random.Generator,
     n_passes: int,
     mu: float,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+    model: SquealModel = PAPER_MODEL,
     law: str = "normal",
 ):
     """Scaled damping mu (V - V*(mu)) [km/h] of ``n_passes`` passes with speeds drawn from
     :func:`speed_distribution` (one friction coefficient for all of them, as on one day)."""
-    speeds = speed_distribution(mean_speed_kmh, sd_speed_kmh, law).rvs(
+    speeds = speed_distribution(model.mean_speed_kmh, model.sd_speed_kmh, law).rvs(
         size=n_passes, random_state=rng
     )
-    return scaled_system_damping_kmh(speeds, mu, alpha, beta, sd_speed_kmh)
+    return scaled_system_damping_kmh(speeds, mu, model)
 
 
 def monte_carlo_table(rh_percent, seed, closed_form, simulate_damping, published,
-                      s_crit: float):
+                      s_crit: float, friction=models.friction_from_humidity):
     """Simulated against closed-form squeal probability at each humidity (the loop shared by
     :func:`monte_carlo_check_complex` and
     :func:`squeal.physics.simple_complex.monte_carlo_check_sensitivities`).
 
     ``closed_form(mu)`` gives eq (8)'s P, ``simulate_damping(rng, mu)`` the damping of each
-    simulated pass, ``published(rh)`` the paper's curve; friction is eq (14). Each humidity
-    level draws from its own stream, spawned from ``seed``.
+    simulated pass, ``published(rh)`` the paper's curve; friction is ``friction(rh)``, by
+    default the paper's eq (14). Each humidity level draws from its own stream, spawned from
+    ``seed``.
     """
     rh = np.atleast_1d(np.asarray(rh_percent, dtype=float))
-    mu = models.friction_from_humidity(rh)
+    mu = friction(rh)
     streams = np.random.default_rng(seed).spawn(rh.size)
     rows = []
     for h, m, rng in zip(rh, mu, streams, strict=True):
@@ -441,14 +421,12 @@ def monte_carlo_check_complex(
     rh_percent,
     n_passes: int,
     seed: int = 0,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+    model: SquealModel = PAPER_MODEL,
 ):
     """Simulate passes at each humidity and compare with eq (8) in closed form.
 
-    At each relative humidity, friction is mu(H) of eq (14); ``n_passes`` speeds are drawn from
+    At each relative humidity, friction is mu(H) of eq (14) (``model``'s line, by default the
+    paper's, as are its speed statistics and alpha, beta); ``n_passes`` speeds are drawn from
     the normal law N(<V>, sigma_V); each pass gets its scaled damping mu (V - V*(mu)) (eq 11
     with eq 16) and squeals if it is negative (eq 6). The closed form is eq (8) with the moments
     of eqs (12)-(13), :func:`squeal_probability_normal` of :func:`scaled_system_damping_moments`.
@@ -461,14 +439,15 @@ def monte_carlo_check_complex(
         (:func:`squeal.models.squeal_probability_vs_humidity`), ``p_monte_carlo``,
         ``standard_error``, ``z`` (simulated minus closed form, in standard errors).
     """
-    model = (alpha, beta, mean_speed_kmh, sd_speed_kmh)
     return monte_carlo_table(
         rh_percent, seed,
         closed_form=lambda m: squeal_probability_normal(
-            *scaled_system_damping_moments(m, *model)),
-        simulate_damping=lambda rng, m: simulate_scaled_damping_kmh(rng, n_passes, m, *model),
-        published=lambda h: models.squeal_probability_vs_humidity(h, *model),
-        s_crit=paper_value("s_crit"),
+            *scaled_system_damping_moments(m, model)),
+        simulate_damping=lambda rng, m: simulate_scaled_damping_kmh(rng, n_passes, m, model),
+        published=lambda h: models.squeal_probability_vs_humidity(h, model),
+        s_crit=model.s_crit,
+        friction=lambda h: models.friction_from_humidity(h, model.mu_intercept,
+                                                         model.mu_slope_per_rh_percent),
     )
 
 
@@ -485,8 +464,8 @@ def _positive_normal(rng, n, mean, sd):
 def sample_passes(
     rng: np.random.Generator,
     n_passes: int,
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+    mean_speed_kmh: float = PAPER_MODEL.mean_speed_kmh,
+    sd_speed_kmh: float = PAPER_MODEL.sd_speed_kmh,
     speed_law: str = "truncated_normal",
     normal_load_n: float = 100e3,
     load_cv: float = 0.0,

@@ -25,7 +25,7 @@ import pandas as pd
 from scipy import stats
 
 from squeal import models
-from squeal.models import SQRT2
+from squeal.models import PAPER_MODEL, SQRT2, SquealModel
 from squeal.paper import paper_value
 from squeal.physics import probability
 from squeal.physics.dynamics import system_damping_from_x
@@ -33,7 +33,7 @@ from squeal.physics.dynamics import system_damping_from_x
 
 def eq16_combination(
     mu, damping_c, participation_p, x_offset, dx_dspeed, dx_dmu, sd_speed_kmh,
-    s_crit: float = paper_value("s_crit"),
+    s_crit: float = PAPER_MODEL.s_crit,
 ):
     """The quantity the paper's eq (16) fits by alpha + beta mu, written out consistently [-].
 
@@ -180,14 +180,11 @@ def fit_simple_model(rh_percent, p_target, kappa_x: float | None = None):
 
 def complex_model_from_eq16(
     gamma: float,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
+    model: SquealModel = PAPER_MODEL,
     dx_dspeed: float = 1.0,
     participation_p: float = 1.0,
-    mu_min: float = models.friction_from_humidity(100.0),
-    mu_max: float = models.friction_from_humidity(0.0),
-    s_crit: float = paper_value("s_crit"),
+    mu_min: float | None = None,
+    mu_max: float | None = None,
 ) -> dict:
     """A set of physical parameters of eqs (10)-(13) whose eq (16) combination is fitted by
     alpha + beta mu over [mu_min, mu_max].
@@ -203,8 +200,12 @@ def complex_model_from_eq16(
     ----------
     gamma : float
         Structural-damping group (c - S_crit) / (p**2 sqrt2 sigma_V dX/dV) [-], >= 0.
+    model : squeal.models.SquealModel
+        alpha, beta (eq 16), sigma_V (eq 15) and S_crit to match; default the paper's.
     dx_dspeed, participation_p : float
         The scale of the set: dX/dV [N s/m per km/h] and p [-] (they only scale S).
+    mu_min, mu_max : float, optional
+        The friction range of the line [-]; default ``model``'s eq (14) at 100 % and 0 % RH.
 
     Returns
     -------
@@ -216,7 +217,14 @@ def complex_model_from_eq16(
     """
     if gamma < 0:
         raise ValueError("gamma must be >= 0 (structural damping c >= S_crit)")
+    line_of = (model.mu_intercept, model.mu_slope_per_rh_percent)
+    if mu_min is None:
+        mu_min = models.friction_from_humidity(100.0, *line_of)
+    if mu_max is None:
+        mu_max = models.friction_from_humidity(0.0, *line_of)
     line = inverse_friction_line(mu_min, mu_max)
+    alpha, beta, s_crit = model.alpha, model.beta, model.s_crit
+    sd_speed_kmh = model.sd_speed_kmh
     scale = SQRT2 * sd_speed_kmh * dx_dspeed
     return {
         "sd_speed_kmh": float(sd_speed_kmh),
@@ -233,20 +241,15 @@ def complex_model_from_eq16(
 MODEL_PARAMETERS = ("mean_speed_kmh", "sd_speed_kmh", "alpha", "beta")
 
 
-def probability_jacobian(
-    rh_percent,
-    alpha: float = paper_value("alpha"),
-    beta: float = paper_value("beta"),
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
-    sd_speed_kmh: float = paper_value("sd_speed_kmh"),
-):
+def probability_jacobian(rh_percent, model: SquealModel = PAPER_MODEL):
     """dP/dtheta of the published model at each humidity, theta = (<V>, sigma_V, alpha, beta).
 
     With z = alpha + beta mu(H) - <V> / (sqrt2 sigma_V) and P = Phi(sqrt2 z),
     dP/dtheta = sqrt2 phi(sqrt2 z) dz/dtheta, where dz/d<V> = -1/(sqrt2 sigma_V),
     dz/dsigma_V = <V>/(sqrt2 sigma_V**2), dz/dalpha = 1 and dz/dbeta = mu(H). Three of the four
     columns are proportional to the same function of H, so the matrix has rank 2: a P(H) curve
-    fixes two combinations of the four parameters.
+    fixes two combinations of the four parameters. ``model`` (default the paper's) is the
+    point of the derivative, and its eq (14) gives mu(H).
 
     Returns
     -------
@@ -255,9 +258,10 @@ def probability_jacobian(
         [1/(km/h), 1/(km/h), 1, 1].
     """
     rh = np.atleast_1d(np.asarray(rh_percent, dtype=float))
-    mu = models.friction_from_humidity(rh)
+    mu = models.friction_from_humidity(rh, model.mu_intercept, model.mu_slope_per_rh_percent)
+    mean_speed_kmh, sd_speed_kmh = model.mean_speed_kmh, model.sd_speed_kmh
     kappa = models.speed_ratio_kappa(mean_speed_kmh, sd_speed_kmh)
-    z = models.erf_argument_complex(mu, alpha, beta, kappa)
+    z = models.erf_argument_complex(mu, model.alpha, model.beta, kappa)
     weight = SQRT2 * stats.norm.pdf(SQRT2 * z)
     ones = np.ones_like(mu)
     dz = {
@@ -274,7 +278,7 @@ def monte_carlo_check_sensitivities(
     rh_percent,
     n_passes: int,
     seed: int = 0,
-    mean_speed_kmh: float = paper_value("mean_speed_kmh"),
+    mean_speed_kmh: float = PAPER_MODEL.mean_speed_kmh,
     **sensitivities,
 ):
     """Simulate passes of the complex model in its physical form and compare with eq (8).
@@ -293,7 +297,7 @@ def monte_carlo_check_sensitivities(
         ``standard_error``, ``z``.
     """
     par = dict(sensitivities)
-    s_crit = par.pop("s_crit", paper_value("s_crit"))
+    s_crit = par.pop("s_crit", PAPER_MODEL.s_crit)
     sd_speed_kmh = par.pop("sd_speed_kmh")
 
     def closed_form(m):
@@ -310,6 +314,6 @@ def monte_carlo_check_sensitivities(
     return probability.monte_carlo_table(
         rh_percent, seed, closed_form, simulate_damping,
         published=lambda h: models.squeal_probability_vs_humidity(
-            h, mean_speed_kmh=mean_speed_kmh, sd_speed_kmh=sd_speed_kmh),
+            h, PAPER_MODEL.replace(mean_speed_kmh=mean_speed_kmh, sd_speed_kmh=sd_speed_kmh)),
         s_crit=s_crit,
     )

@@ -102,7 +102,6 @@ def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
         paper's (37.2 and 14.3 km/h). The legend says which.
     """
     from squeal import models
-    from squeal.paper import paper_value
 
     ax = plot_binned_squeal_probability(fit.bins, ax=ax, synthetic=synthetic)
     rh = np.linspace(0.0, 100.0, n_points)
@@ -111,17 +110,18 @@ def plot_field_fit(fit, ax=None, paper_curve: bool = True, n_points: int = 201,
             f"α = {signed_text(fit.alpha)}, β = {signed_text(fit.beta)}")
     tops = [np.max(p_fit), np.nanmax(fit.bins["p_mean"])]
     if paper_curve:
+        paper = models.PAPER_MODEL
         if paper_speeds_kmh is None:
-            mean, sd = paper_value("mean_speed_kmh"), paper_value("sd_speed_kmh")
+            mean, sd = paper.mean_speed_kmh, paper.sd_speed_kmh
             where = "the paper's speeds"
         else:
             mean, sd = (float(v) for v in paper_speeds_kmh)
             where = "this site's speeds"
-        p_paper = models.squeal_probability_vs_humidity(rh, mean_speed_kmh=mean,
-                                                        sd_speed_kmh=sd)
+        p_paper = models.squeal_probability_vs_humidity(
+            rh, paper.replace(mean_speed_kmh=mean, sd_speed_kmh=sd))
         ax.plot(rh, p_paper, "--",
-                label=f"paper's eq (16): α = {signed_text(paper_value('alpha'))}, "
-                      f"β = {signed_text(paper_value('beta'))},\n"
+                label=f"paper's eq (16): α = {signed_text(paper.alpha)}, "
+                      f"β = {signed_text(paper.beta)},\n"
                       f" at {where} ({mean:.1f} ± {sd:.1f} km/h)")
         tops.append(np.max(p_paper))
     b = fit.bins

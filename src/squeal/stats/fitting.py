@@ -60,8 +60,7 @@ from scipy.special import ndtri
 
 from squeal import models, results
 from squeal.errors import SquealError
-from squeal.models import SQRT2
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, field_values
 from squeal.stats import diagnostics, intervals, jackknife
 from squeal.stats.humiditybins import (  # noqa: F401 (re-exported: steps 1-2 of the module docstring)
@@ -89,9 +88,9 @@ DAY_COLUMNS = ("n_passes", "n_squeal", "rh_percent")
 
 
 def squeal_probability_fitted(rh_percent, alpha: float, beta: float, kappa: float,
-                              mu_intercept: float = paper_value("mu_intercept"),
+                              mu_intercept: float = PAPER_MODEL.mu_intercept,
                               mu_slope_per_rh_percent: float =
-                              paper_value("mu_slope_per_rh_percent")):
+                              PAPER_MODEL.mu_slope_per_rh_percent):
     """P(H) = 1/2 [1 + erf(alpha + beta mu(H) - kappa)] with mu(H) from eq (14) [-].
 
     >>> round(float(squeal_probability_fitted(0.0, 1.19, -1.20, 1.8395)), 4)
@@ -494,8 +493,8 @@ def normal_interval(estimate: float, variance: float, quantile: float):
 
 def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
                      bin_width_percent: float = 10.0,
-                     mu_intercept: float = paper_value("mu_intercept"),
-                     mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+                     mu_intercept: float = PAPER_MODEL.mu_intercept,
+                     mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                      confidence: float = CONFIDENCE, interval: str = DEFAULT_INTERVAL) -> SquealFit:
     """Fit alpha and beta of eq (16) to a per-day table (see the module docstring).
 

@@ -53,8 +53,7 @@ from scipy import stats
 from squeal import models
 from squeal.cache import memo
 from squeal.errors import SquealError
-from squeal.models import SQRT2
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, Reported, Summary, Table, field_table, field_values
 from squeal.stats import jackknife, probit
 
@@ -264,8 +263,8 @@ INTERVALS = ("block", "month", "days")
 
 @memo.memoize
 def fit_pooled(frames: Mapping[str, pd.DataFrame], kappa: Mapping[str, float],
-               mu_intercept: float = paper_value("mu_intercept"),
-               mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+               mu_intercept: float = PAPER_MODEL.mu_intercept,
+               mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                confidence: float = jackknife.CONFIDENCE, interval: str = "block") -> PooledFit:
     """Fit the pooled model (module docstring) to per-site day tables.
 

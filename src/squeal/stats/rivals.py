@@ -50,13 +50,9 @@ from scipy import optimize, special, stats
 from squeal import models, results
 from squeal.cache import memo
 from squeal.errors import SquealError
-from squeal.models import SQRT2
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL, SQRT2
 from squeal.stats import diagnostics, fitting
 
-#: eq (14)'s line, the default mu(H) of every rival that uses friction.
-MU_INTERCEPT = paper_value("mu_intercept")
-MU_SLOPE = paper_value("mu_slope_per_rh_percent")
 #: The rivals, in the order of the table.
 RIVALS = ("complex", "complex_bins", "constant", "probit", "logistic", "curvature",
           "beta_binomial")
@@ -178,8 +174,8 @@ def _mu(rh, mu_intercept, mu_slope):
     return models.friction_from_humidity(rh, mu_intercept, mu_slope)
 
 
-def fit_complex(days, kappa, mu_intercept=MU_INTERCEPT,
-                mu_slope_per_rh_percent=MU_SLOPE) -> RivalFit:
+def fit_complex(days, kappa, mu_intercept=PAPER_MODEL.mu_intercept,
+                mu_slope_per_rh_percent=PAPER_MODEL.mu_slope_per_rh_percent) -> RivalFit:
     """The paper's model by binomial maximum likelihood (probit GLM with offset -sqrt2 kappa)."""
     mu = _mu(days["rh_percent"], mu_intercept, mu_slope_per_rh_percent)
     exog = SQRT2 * np.column_stack([np.ones_like(mu), mu])
@@ -191,8 +187,8 @@ def fit_complex(days, kappa, mu_intercept=MU_INTERCEPT,
                     extra={"covariance": cov})
 
 
-def fit_complex_bins(days, kappa, bin_width_percent=10.0, mu_intercept=MU_INTERCEPT,
-                     mu_slope_per_rh_percent=MU_SLOPE) -> RivalFit:
+def fit_complex_bins(days, kappa, bin_width_percent=10.0, mu_intercept=PAPER_MODEL.mu_intercept,
+                     mu_slope_per_rh_percent=PAPER_MODEL.mu_slope_per_rh_percent) -> RivalFit:
     """The paper's curve at the least-squares estimate of the bin means."""
     fit = fitting.fit_squeal_model(days, kappa, "bins", bin_width_percent, mu_intercept,
                                    mu_slope_per_rh_percent)
@@ -220,8 +216,8 @@ def fit_trend_in_h(days, name: str) -> RivalFit:
                     lambda h: inverse_link(a + b * np.asarray(h, dtype=float)))
 
 
-def fit_curvature(days, kappa, mu_intercept=MU_INTERCEPT,
-                  mu_slope_per_rh_percent=MU_SLOPE) -> RivalFit:
+def fit_curvature(days, kappa, mu_intercept=PAPER_MODEL.mu_intercept,
+                  mu_slope_per_rh_percent=PAPER_MODEL.mu_slope_per_rh_percent) -> RivalFit:
     """P = Phi(sqrt2 (alpha + beta mu - gamma / mu - kappa)): a probit GLM in (1, mu, -1/mu)."""
     mu = _mu(days["rh_percent"], mu_intercept, mu_slope_per_rh_percent)
     if np.any(mu <= 0.0):
@@ -239,8 +235,8 @@ def fit_curvature(days, kappa, mu_intercept=MU_INTERCEPT,
                     probability, extra={"covariance": cov})
 
 
-def fit_beta_binomial(days, kappa, mu_intercept=MU_INTERCEPT,
-                      mu_slope_per_rh_percent=MU_SLOPE,
+def fit_beta_binomial(days, kappa, mu_intercept=PAPER_MODEL.mu_intercept,
+                      mu_slope_per_rh_percent=PAPER_MODEL.mu_slope_per_rh_percent,
                       start: RivalFit | None = None) -> RivalFit:
     """The complex model's P with beta-binomial counts, by maximum likelihood over
     (alpha, beta, logit rho) (:func:`scipy.optimize.minimize`, BFGS); ``extra["covariance"]``
@@ -285,8 +281,8 @@ def fit_beta_binomial(days, kappa, mu_intercept=MU_INTERCEPT,
 
 
 def fit_rivals(days: pd.DataFrame, kappa: float, names=RIVALS, bin_width_percent: float = 10.0,
-               mu_intercept: float = paper_value("mu_intercept"),
-               mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+               mu_intercept: float = PAPER_MODEL.mu_intercept,
+               mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                ) -> dict[str, RivalFit]:
     """Fit each rival in ``names`` to the days with passes of ``days``."""
     days = days.loc[days["n_passes"] > 0]
@@ -416,8 +412,8 @@ Comparison.PARTS = ("models", "findings")
 
 def compare_rivals(days: pd.DataFrame, kappa: float, holdout_from=None, names=RIVALS,
                    bin_width_percent: float = 10.0,
-                   mu_intercept: float = paper_value("mu_intercept"),
-                   mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+                   mu_intercept: float = PAPER_MODEL.mu_intercept,
+                   mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                    ) -> Comparison:
     """Fit every rival to all days (log-likelihood, AIC, dispersion, bin R^2) and to the days
     before ``holdout_from`` (default: :func:`default_holdout_from`), scored on the days from

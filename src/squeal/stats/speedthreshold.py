@@ -30,15 +30,12 @@ import pandas as pd
 
 from squeal import models
 from squeal.errors import SquealError
-from squeal.models import SQRT2
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, Reported, Summary, field_table, field_values
 
 #: Resolution of the speeds squeal.studies.synthetic writes (it rounds each pass's speed to 0.1 km/h
 #: after deciding squeal on the exact speed) [km/h].
 STANDIN_SPEED_RESOLUTION_KMH = 0.1
-MU_INTERCEPT = paper_value("mu_intercept")
-MU_SLOPE = paper_value("mu_slope_per_rh_percent")
 
 
 @dataclass(frozen=True)
@@ -203,8 +200,9 @@ def probit_fit(y, exog) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_speed_threshold(speed_kmh, squeal, rh_percent, alpha: float, beta: float,
-                          sd_speed_kmh: float, mu_intercept: float = MU_INTERCEPT,
-                          mu_slope_per_rh_percent: float = MU_SLOPE) -> SpeedThresholdCheck:
+                          sd_speed_kmh: float, mu_intercept: float = PAPER_MODEL.mu_intercept,
+                          mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
+                          ) -> SpeedThresholdCheck:
     """Test the speed threshold on passes (module docstring).
 
     Parameters
@@ -229,7 +227,8 @@ def check_speed_threshold(speed_kmh, squeal, rh_percent, alpha: float, beta: flo
     if n_squeal == 0 or n_squeal == v.size:
         raise SquealError("the speed check needs both squealing and quiet passes")
     mu = models.friction_from_humidity(h, mu_intercept, mu_slope_per_rh_percent)
-    v_star = models.threshold_speed_kmh(mu, alpha, beta, sd_speed_kmh)
+    v_star = models.threshold_speed_kmh(
+        mu, PAPER_MODEL.replace(alpha=alpha, beta=beta, sd_speed_kmh=sd_speed_kmh))
     c, cov = probit_fit(s, np.column_stack([np.ones_like(v), v, h]))
     se = np.sqrt(np.diag(cov))
     probit = {"const": float(c[0]), "per_kmh": float(c[1]), "per_rh_percent": float(c[2]),
@@ -275,12 +274,9 @@ def check_synthetic_campaign(campaign, alpha: float, beta: float,
                                   campaign.design.mu_slope_per_rh_percent)
     hidden = campaign.days[["date", "mu"]].rename(columns={"mu": "rh_percent"})
     mu_d = rh_of_each_pass(day, hidden)  # the same day lookup, carrying mu instead of RH
-    v_star = models.threshold_speed_kmh(mu_d, campaign.design.alpha, campaign.design.beta,
-                                             campaign.design.sd_speed_kmh)
+    v_star = models.threshold_speed_kmh(mu_d, campaign.design.model)
     mu_before = rh_of_each_pass(day - 1, hidden)
-    v_star_before = models.threshold_speed_kmh(mu_before, campaign.design.alpha,
-                                                    campaign.design.beta,
-                                                    campaign.design.sd_speed_kmh)
+    v_star_before = models.threshold_speed_kmh(mu_before, campaign.design.model)
     slack = 0.5 * speed_resolution_kmh
     v = speed[squeal] - slack
     above = speed[squeal] > v_star[squeal]

@@ -183,13 +183,13 @@ class CampaignDesign:
     # site and period
     start_date: str = "2017-01-01"
     tz: str = "Australia/Adelaide"
-    # the paper's model (truth)
-    alpha: float = paper_value("alpha")
-    beta: float = paper_value("beta")
-    mu_intercept: float = paper_value("mu_intercept")
-    mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent")
-    mean_speed_kmh: float = paper_value("mean_speed_kmh")
-    sd_speed_kmh: float = paper_value("sd_speed_kmh")
+    # the paper's model (truth; :attr:`model` gathers these six)
+    alpha: float = models.PAPER_MODEL.alpha
+    beta: float = models.PAPER_MODEL.beta
+    mu_intercept: float = models.PAPER_MODEL.mu_intercept
+    mu_slope_per_rh_percent: float = models.PAPER_MODEL.mu_slope_per_rh_percent
+    mean_speed_kmh: float = models.PAPER_MODEL.mean_speed_kmh
+    sd_speed_kmh: float = models.PAPER_MODEL.sd_speed_kmh
     squeal_threshold_db: float = paper_value("squeal_threshold_db")
     axle_passes_per_day: float = paper_value("axle_passes_per_day")
     # traffic (assumptions)
@@ -212,6 +212,14 @@ class CampaignDesign:
     squeal_level_excess_mean_db: float = 6.0
     # humidity climate (assumptions, see HumidityClimate)
     climate: HumidityClimate = field(default_factory=HumidityClimate)
+
+    @property
+    def model(self) -> models.SquealModel:
+        """The campaign's true eqs (14)-(16) as a :class:`squeal.models.SquealModel`."""
+        return models.PAPER_MODEL.replace(
+            alpha=self.alpha, beta=self.beta, mu_intercept=self.mu_intercept,
+            mu_slope_per_rh_percent=self.mu_slope_per_rh_percent,
+            mean_speed_kmh=self.mean_speed_kmh, sd_speed_kmh=self.sd_speed_kmh)
 
     @property
     def mean_axles_per_freight_train(self) -> float:
@@ -254,12 +262,11 @@ def squeal_probability_per_pass(mu, design: CampaignDesign = CampaignDesign()):
 
     >>> round(float(squeal_probability_per_pass(0.49)), 4)
     0.0394
-    >>> round(float(models.squeal_probability_complex(0.49)), 4)
+    >>> round(float(models.squeal_probability_vs_humidity(50.0)), 4)
     0.0401
     """
     loc, scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)
-    v_star = models.threshold_speed_kmh(mu, design.alpha, design.beta,
-                                             design.sd_speed_kmh)
+    v_star = models.threshold_speed_kmh(mu, design.model)
     f0 = ndtr((0.0 - loc) / scale)
     p = (ndtr((v_star - loc) / scale) - f0) / (1.0 - f0)
     return np.where(v_star > 0, p, 0.0)
@@ -468,8 +475,7 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
     dates = campaign_dates(design, n_days)
     days = _day_level(streams, dates, design)
     trains = _trains(streams["traffic"], dates, design)
-    v_star = models.threshold_speed_kmh(days["mu"].to_numpy(), design.alpha, design.beta,
-                                             design.sd_speed_kmh)
+    v_star = models.threshold_speed_kmh(days["mu"].to_numpy(), design.model)
 
     disable = None if progress is None else not progress
     blocks = np.array_split(np.arange(len(trains)), max(1, n_days // 30))
