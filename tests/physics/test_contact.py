@@ -100,7 +100,8 @@ def test_functions_broadcast():
     assert contact.creep_force_ratio(xi, mu, 100e3, 10.0).shape == (3, 7)
     assert contact.creep_force_ratio_slope(xi, mu, 100e3, 10.0).shape == (3, 7)
     coefficient = contact.lateral_creep_coefficient_n(100e3)
-    explicit = contact.creep_force_ratio(0.01, 0.5, 100e3, 10.0, creep_coefficient_n=coefficient)
+    explicit = contact.creep_force_ratio(0.01, 0.5, 100e3, 10.0,
+                                         law=contact.CreepLaw(creep_coefficient_n=coefficient))
     default = contact.creep_force_ratio(0.01, 0.5, 100e3, 10.0)
     assert float(explicit) == pytest.approx(float(default))
 
@@ -111,14 +112,74 @@ def test_functions_broadcast():
 def test_force_function_is_bit_for_bit_the_creep_force(xi, mu, load, speed, coefficient):
     """contact.lateral_creep_force_function (constants computed once) gives exactly
     lateral_creep_force_n, for a scalar creepage and for arrays of runs side by side."""
-    force = contact.lateral_creep_force_function(mu, load, speed,
-                                                 creep_coefficient_n=coefficient)
-    expected = contact.lateral_creep_force_n(xi, mu, load, speed,
-                                             creep_coefficient_n=coefficient)
+    law = contact.CreepLaw(creep_coefficient_n=coefficient)
+    force = contact.lateral_creep_force_function(mu, load, speed, law=law)
+    expected = contact.lateral_creep_force_n(xi, mu, load, speed, law=law)
     assert force(np.float64(xi)) == expected
     axis = np.array([-2 * xi, -xi, 0.0, xi, 3 * xi, 0.05])
     mus_ = mu * np.linspace(0.8, 1.2, 6)
-    stacked = contact.lateral_creep_force_function(mus_, load, speed,
-                                                   creep_coefficient_n=coefficient)
+    stacked = contact.lateral_creep_force_function(mus_, load, speed, law=law)
     np.testing.assert_array_equal(stacked(axis), contact.lateral_creep_force_n(
-        axis, mus_, load, speed, creep_coefficient_n=coefficient))
+        axis, mus_, load, speed, law=law))
+
+
+def test_the_creep_law_is_one_value():
+    """Its defaults are the module's published sets, G follows E and nu, and a changed law
+    changes the force the way its parameter says."""
+    law = contact.CreepLaw()
+    assert (law.polach_a, law.polach_b_s_per_m, law.kalker_c22) == (
+        contact.POLACH_A, contact.POLACH_B_S_PER_M, contact.KALKER_C22_CIRCULAR)
+    assert law.shear_modulus_pa == contact.SHEAR_MODULUS_PA
+    assert law.replace(poisson_ratio=0.3).shear_modulus_pa < law.shear_modulus_pa
+    sliding = 0.05  # far beyond saturation: f -> A
+    lower = contact.creep_force_ratio(sliding, 0.5, 100e3, 10.0, law=law.replace(polach_a=0.2))
+    assert float(lower) < float(contact.creep_force_ratio(sliding, 0.5, 100e3, 10.0))
+    stiffer = law.replace(kalker_c22=2 * law.kalker_c22)
+    assert float(contact.lateral_creep_coefficient_n(100e3, stiffer)) == pytest.approx(
+        2 * float(contact.lateral_creep_coefficient_n(100e3)))
+    with pytest.raises(TypeError):
+        contact.CreepLaw(0.4)  # keyword-only
+
+
+def test_no_signature_repeats_the_creep_law():
+    """The creep law's parameters travel as one CreepLaw: no function or record of the library
+    takes them one by one (the private inner step ``_polach`` aside), and every public function
+    of contact that evaluates the law takes ``law``."""
+    import ast
+    import dataclasses
+    import inspect
+    from pathlib import Path
+
+    import squeal
+
+    names = {f.name for f in dataclasses.fields(contact.CreepLaw)} | {
+        "c22", "shear_modulus_pa", "hertz_kwargs", "contact_kwargs"}
+    spread = []
+    for path in sorted(Path(squeal.__file__).parent.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                a = node.args
+                taken = {x.arg for x in a.posonlyargs + a.args + a.kwonlyargs}
+                taken |= {x.arg for x in (a.vararg, a.kwarg) if x is not None}
+                where = node.name
+            elif isinstance(node, ast.ClassDef) and node.name != "CreepLaw":
+                taken = {s.target.id for s in node.body
+                         if isinstance(s, ast.AnnAssign) and isinstance(s.target, ast.Name)}
+                where = node.name
+            else:
+                continue
+            if (taken & names) and where != "_polach":
+                spread.append(f"{path.name}:{node.lineno} {where} {sorted(taken & names)}")
+    assert not spread, f"take law: CreepLaw instead: {spread}"
+    public = [f for name, f in vars(contact).items() if inspect.isfunction(f)
+              and not name.startswith("_") and f.__module__ == contact.__name__]
+    assert len(public) >= 10
+    evaluates = {"hertz_contact_radius_m", "lateral_creep_coefficient_n", "saturation_creepage",
+                 "polach_friction_ratio", "polach_friction_ratio_slope", "creep_force_ratio",
+                 "creep_force_ratio_slope", "lateral_creep_force_n",
+                 "lateral_creep_force_function"}
+    for f in public:
+        takes_law = "law" in inspect.signature(f).parameters
+        assert takes_law == (f.__name__ in evaluates), f.__name__
+        if takes_law:
+            assert isinstance(inspect.signature(f).parameters["law"].default, contact.CreepLaw)

@@ -31,16 +31,19 @@ slope f'(0) = C / (mu N) at the origin, peaks close to the saturation creepage
 xi_sat = 3 mu N / C, and falls towards A beyond it. Because the fall is in sliding *velocity*,
 f depends on the rolling speed V as well as on xi.
 
-Public functions (all vectorised; arguments broadcast like numpy arrays)::
+The law's parameters (Polach's A and B, Kalker's c22, the Hertz geometry and steel, or a given
+C) are one value, :class:`CreepLaw`; every function takes it as ``law`` (default
+``CreepLaw()``, the sets above). Public functions (all vectorised; arguments broadcast like
+numpy arrays)::
 
-    creep_force_ratio(creep, mu, normal_load_n, speed_m_s, *, creep_coefficient_n=None,
-                      polach_a=POLACH_A, polach_b_s_per_m=POLACH_B_S_PER_M)   -> f(xi) [-]
+    creep_force_ratio(creep, mu, normal_load_n, speed_m_s, *, law=CreepLaw())  -> f(xi) [-]
     creep_force_ratio_slope(...same arguments...)                              -> f'(xi) [-]
     lateral_creep_force_n(...same arguments...)                                -> Q_y [N]
-    saturation_creepage(mu, normal_load_n, *, creep_coefficient_n=None)        -> xi_sat [-]
-    lateral_creep_coefficient_n(normal_load_n, ...)                            -> C [N]
+    saturation_creepage(mu, normal_load_n, *, law=CreepLaw())                  -> xi_sat [-]
+    lateral_creep_coefficient_n(normal_load_n, law=CreepLaw())                 -> C [N]
 
-``creep_coefficient_n=None`` means "compute C from the normal load with Hertz and Kalker".
+``CreepLaw(creep_coefficient_n=None)`` (the default) means "compute C from the normal load
+with Hertz and Kalker".
 
 >>> f = creep_force_ratio([0.002, 0.02], mu=0.5, normal_load_n=100e3, speed_m_s=10.0)
 >>> [round(float(x), 3) for x in f]
@@ -48,6 +51,9 @@ Public functions (all vectorised; arguments broadcast like numpy arrays)::
 """
 
 from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -74,13 +80,71 @@ POLACH_B_S_PER_M = 0.60
 SATURATION_U = 3.0
 
 
-def hertz_contact_radius_m(
-    normal_load_n,
-    wheel_radius_m: float = WHEEL_RADIUS_M,
-    rail_crown_radius_m: float = RAIL_CROWN_RADIUS_M,
-    youngs_modulus_pa: float = YOUNGS_MODULUS_PA,
-    poisson_ratio: float = POISSON_RATIO,
-):
+@dataclass(frozen=True, kw_only=True)
+class CreepLaw:
+    """The parameters of the creep law f(xi) of eq (4) as this module builds it, one value.
+
+    The defaults are the sets of the module constants (sources there): Polach's dry-rail A and
+    B, Kalker's c22 for a circular patch, a 920 mm freight wheel on a 300 mm rail crown, steel.
+    A changed law is ``CreepLaw().replace(polach_a=0.3)``.
+
+    Attributes
+    ----------
+    polach_a : float
+        A = mu_inf / mu_0 of Polach's falling friction [-] (:data:`POLACH_A`, 0.40).
+    polach_b_s_per_m : float
+        Polach's decay constant B [s/m] (:data:`POLACH_B_S_PER_M`, 0.60).
+    creep_coefficient_n : float, array_like or None
+        Kalker's lateral creep coefficient C [N], or None (default): C from the normal load
+        with Hertz and Kalker (:func:`lateral_creep_coefficient_n`, the fields below).
+    kalker_c22 : float
+        Kalker's lateral creepage coefficient c22 [-] (:data:`KALKER_C22_CIRCULAR`, 3.67).
+    wheel_radius_m : float
+        Wheel rolling radius R_w [m] (:data:`WHEEL_RADIUS_M`, 0.46).
+    rail_crown_radius_m : float
+        Rail head crown radius R_r [m] (:data:`RAIL_CROWN_RADIUS_M`, 0.30).
+    youngs_modulus_pa : float
+        Young's modulus E of wheel and rail steel [Pa] (:data:`YOUNGS_MODULUS_PA`).
+    poisson_ratio : float
+        Poisson's ratio nu [-] (:data:`POISSON_RATIO`, 0.25).
+
+    >>> law = CreepLaw()
+    >>> law.polach_a, law.shear_modulus_pa == SHEAR_MODULUS_PA
+    (0.4, True)
+    >>> law.replace(polach_a=0.3).polach_a
+    0.3
+    """
+
+    polach_a: float = POLACH_A
+    polach_b_s_per_m: float = POLACH_B_S_PER_M
+    creep_coefficient_n: float | None = None
+    kalker_c22: float = KALKER_C22_CIRCULAR
+    wheel_radius_m: float = WHEEL_RADIUS_M
+    rail_crown_radius_m: float = RAIL_CROWN_RADIUS_M
+    youngs_modulus_pa: float = YOUNGS_MODULUS_PA
+    poisson_ratio: float = POISSON_RATIO
+
+    @property
+    def shear_modulus_pa(self) -> float:
+        """Shear modulus G = E / (2 (1 + nu)) of the law's steel [Pa]."""
+        return self.youngs_modulus_pa / (2.0 * (1.0 + self.poisson_ratio))
+
+    def replace(self, **changes) -> CreepLaw:
+        """A copy with ``changes`` (field name -> value)."""
+        return dataclasses.replace(self, **changes)
+
+    def creep_coefficient_at(self, normal_load_n):
+        """C [N] at ``normal_load_n``: the given one, or Hertz and Kalker's for the load."""
+        if self.creep_coefficient_n is None:
+            return lateral_creep_coefficient_n(normal_load_n, self)
+        return np.asarray(self.creep_coefficient_n, dtype=float)
+
+
+#: The default creep law (the module constants), shared as a default argument.
+DEFAULT_LAW = CreepLaw()
+
+
+def hertz_contact_radius_m(normal_load_n, law: CreepLaw = DEFAULT_LAW):
     """Radius of the (approximately circular) Hertz contact patch [m].
 
     The wheel (rolling radius R_w, flat transverse profile) meets a rail head of crown radius
@@ -92,28 +156,20 @@ def hertz_contact_radius_m(
     ----------
     normal_load_n : array_like
         Normal wheel load N [N], > 0.
-    wheel_radius_m, rail_crown_radius_m : float
-        Radii of curvature of wheel (rolling) and rail head (crown) [m].
-    youngs_modulus_pa : float
-        Young's modulus [Pa].
-    poisson_ratio : float
-        Poisson's ratio [-].
+    law : CreepLaw
+        Its radii of curvature of wheel (rolling) and rail head (crown) [m], Young's modulus
+        [Pa] and Poisson's ratio [-].
 
     >>> round(float(hertz_contact_radius_m(100e3)) * 1e3, 2)
     6.29
     """
     load = np.asarray(normal_load_n, dtype=float)
-    contact_modulus = youngs_modulus_pa / (2.0 * (1.0 - poisson_ratio**2))
-    equivalent_radius = np.sqrt(wheel_radius_m * rail_crown_radius_m)
+    contact_modulus = law.youngs_modulus_pa / (2.0 * (1.0 - law.poisson_ratio**2))
+    equivalent_radius = np.sqrt(law.wheel_radius_m * law.rail_crown_radius_m)
     return np.cbrt(3.0 * load * equivalent_radius / (4.0 * contact_modulus))
 
 
-def lateral_creep_coefficient_n(
-    normal_load_n,
-    c22: float = KALKER_C22_CIRCULAR,
-    shear_modulus_pa: float = SHEAR_MODULUS_PA,
-    **hertz_kwargs,
-):
+def lateral_creep_coefficient_n(normal_load_n, law: CreepLaw = DEFAULT_LAW):
     """Kalker's linear lateral creep coefficient C = G a b c22 [N].
 
     Small lateral creepage xi gives the force Q_y = C xi (Kalker's linear theory). The patch
@@ -123,39 +179,29 @@ def lateral_creep_coefficient_n(
     ----------
     normal_load_n : array_like
         Normal wheel load N [N].
-    c22 : float
-        Kalker's dimensionless lateral creepage coefficient [-].
-    shear_modulus_pa : float
-        Shear modulus G [Pa].
-    **hertz_kwargs
-        Passed to :func:`hertz_contact_radius_m`.
+    law : CreepLaw
+        Its Kalker coefficient c22 [-], shear modulus G [Pa] and Hertz contact
+        (:func:`hertz_contact_radius_m`); its ``creep_coefficient_n`` is not used here.
 
     >>> round(float(lateral_creep_coefficient_n(100e3)) / 1e6, 2)
     12.19
     """
-    radius = hertz_contact_radius_m(normal_load_n, **hertz_kwargs)
-    return shear_modulus_pa * radius * radius * c22
+    radius = hertz_contact_radius_m(normal_load_n, law)
+    return law.shear_modulus_pa * radius * radius * law.kalker_c22
 
 
-def _creep_coefficient(creep_coefficient_n, normal_load_n):
-    if creep_coefficient_n is None:
-        return lateral_creep_coefficient_n(normal_load_n)
-    return np.asarray(creep_coefficient_n, dtype=float)
-
-
-def _creep_law_terms(creep, mu, normal_load_n, speed_m_s, creep_coefficient_n):
+def _creep_law_terms(creep, mu, normal_load_n, speed_m_s, law):
     """The pieces shared by f and f': xi, sliding velocity w = V |xi| [m/s], the normalised
     creepage u = C |xi| / (mu N) [-] and the initial slope C / (mu N) [-]."""
     xi = np.asarray(creep, dtype=float)
     load = np.asarray(normal_load_n, dtype=float)
-    initial_slope = _creep_coefficient(creep_coefficient_n, load) / (
-        np.asarray(mu, dtype=float) * load)
+    initial_slope = law.creep_coefficient_at(load) / (np.asarray(mu, dtype=float) * load)
     magnitude = np.abs(xi)
     sliding_velocity_m_s = np.asarray(speed_m_s, dtype=float) * magnitude
     return xi, sliding_velocity_m_s, initial_slope * magnitude, initial_slope
 
 
-def saturation_creepage(mu, normal_load_n, *, creep_coefficient_n=None):
+def saturation_creepage(mu, normal_load_n, *, law: CreepLaw = DEFAULT_LAW):
     """Creepage xi_sat = 3 mu N / C at which the contact reaches full sliding [-].
 
     Below it part of the patch still adheres (region a of the paper's Figure 1); above it the
@@ -165,7 +211,7 @@ def saturation_creepage(mu, normal_load_n, *, creep_coefficient_n=None):
     12.3
     """
     load = np.asarray(normal_load_n, dtype=float)
-    coefficient = _creep_coefficient(creep_coefficient_n, load)
+    coefficient = law.creep_coefficient_at(load)
     return SATURATION_U * np.asarray(mu, dtype=float) * load / coefficient
 
 
@@ -193,24 +239,22 @@ def saturation_ratio_slope(u):
     return (1.0 - clipped / SATURATION_U) ** 2
 
 
-def polach_friction_ratio(
-    slip_velocity_m_s, polach_a: float = POLACH_A, polach_b_s_per_m: float = POLACH_B_S_PER_M
-):
+def polach_friction_ratio(slip_velocity_m_s, law: CreepLaw = DEFAULT_LAW):
     """Polach's falling friction, mu(w) / mu_0 = (1 - A) exp(-B w) + A [-].
 
     Parameters
     ----------
     slip_velocity_m_s : array_like
         Magnitude of the sliding velocity w [m/s], >= 0.
-    polach_a : float
-        A = mu_inf / mu_0, the ratio of friction at infinite to zero sliding velocity [-].
-    polach_b_s_per_m : float
-        B, the rate of exponential decrease [s/m].
+    law : CreepLaw
+        Its A = mu_inf / mu_0, the ratio of friction at infinite to zero sliding velocity [-],
+        and B, the rate of exponential decrease [s/m].
 
     >>> float(polach_friction_ratio(0.0))
     1.0
     """
-    return _polach(np.asarray(slip_velocity_m_s, dtype=float), polach_a, polach_b_s_per_m)
+    return _polach(np.asarray(slip_velocity_m_s, dtype=float), law.polach_a,
+                   law.polach_b_s_per_m)
 
 
 def _polach(w, polach_a, polach_b_s_per_m):
@@ -219,12 +263,11 @@ def _polach(w, polach_a, polach_b_s_per_m):
     return (1.0 - polach_a) * np.exp(-polach_b_s_per_m * w) + polach_a
 
 
-def polach_friction_ratio_slope(
-    slip_velocity_m_s, polach_a: float = POLACH_A, polach_b_s_per_m: float = POLACH_B_S_PER_M
-):
-    """d(mu/mu_0)/dw = -(1 - A) B exp(-B w) [s/m]."""
+def polach_friction_ratio_slope(slip_velocity_m_s, law: CreepLaw = DEFAULT_LAW):
+    """d(mu/mu_0)/dw = -(1 - A) B exp(-B w) [s/m], with A and B of ``law``."""
     w = np.asarray(slip_velocity_m_s, dtype=float)
-    return -(1.0 - polach_a) * polach_b_s_per_m * np.exp(-polach_b_s_per_m * w)
+    a, b = law.polach_a, law.polach_b_s_per_m
+    return -(1.0 - a) * b * np.exp(-b * w)
 
 
 def creep_force_ratio(
@@ -233,9 +276,7 @@ def creep_force_ratio(
     normal_load_n,
     speed_m_s,
     *,
-    creep_coefficient_n=None,
-    polach_a: float = POLACH_A,
-    polach_b_s_per_m: float = POLACH_B_S_PER_M,
+    law: CreepLaw = DEFAULT_LAW,
 ):
     """The creep law f(xi) = Q_y / (mu N) of eq (4) [-].
 
@@ -251,20 +292,17 @@ def creep_force_ratio(
         Normal wheel load N [N], > 0.
     speed_m_s : array_like
         Rolling speed V [m/s], > 0; the sliding velocity is w = V |xi|.
-    creep_coefficient_n : array_like, optional
-        Kalker's lateral creep coefficient C [N]; default from :func:`lateral_creep_coefficient_n`.
-    polach_a : float
-        Polach's A [-].
-    polach_b_s_per_m : float
-        Polach's B [s/m].
+    law : CreepLaw
+        The law's parameters: Polach's A [-] and B [s/m], Kalker's C [N] (given, or from the
+        load by :func:`lateral_creep_coefficient_n`).
 
     Returns
     -------
     numpy.ndarray
         f(xi) [-], between -1 and 1.
     """
-    xi, w, u, _ = _creep_law_terms(creep, mu, normal_load_n, speed_m_s, creep_coefficient_n)
-    return np.sign(xi) * polach_friction_ratio(w, polach_a, polach_b_s_per_m) * saturation_ratio(u)
+    xi, w, u, _ = _creep_law_terms(creep, mu, normal_load_n, speed_m_s, law)
+    return np.sign(xi) * polach_friction_ratio(w, law) * saturation_ratio(u)
 
 
 def creep_force_ratio_slope(
@@ -273,9 +311,7 @@ def creep_force_ratio_slope(
     normal_load_n,
     speed_m_s,
     *,
-    creep_coefficient_n=None,
-    polach_a: float = POLACH_A,
-    polach_b_s_per_m: float = POLACH_B_S_PER_M,
+    law: CreepLaw = DEFAULT_LAW,
 ):
     """The slope f'(xi) = df/dxi of the creep law at fixed speed, as used in eq (4) [-].
 
@@ -287,13 +323,11 @@ def creep_force_ratio_slope(
     >>> round(float(creep_force_ratio_slope(0.02, 0.5, 100e3, 10.0)), 4)
     -3.1929
     """
-    _, w, u, initial_slope = _creep_law_terms(
-        creep, mu, normal_load_n, speed_m_s, creep_coefficient_n)
+    _, w, u, initial_slope = _creep_law_terms(creep, mu, normal_load_n, speed_m_s, law)
     speed = np.asarray(speed_m_s, dtype=float)
     return (
-        speed * polach_friction_ratio_slope(w, polach_a, polach_b_s_per_m) * saturation_ratio(u)
-        + polach_friction_ratio(w, polach_a, polach_b_s_per_m) * saturation_ratio_slope(u)
-        * initial_slope
+        speed * polach_friction_ratio_slope(w, law) * saturation_ratio(u)
+        + polach_friction_ratio(w, law) * saturation_ratio_slope(u) * initial_slope
     )
 
 
@@ -303,9 +337,7 @@ def lateral_creep_force_n(
     normal_load_n,
     speed_m_s,
     *,
-    creep_coefficient_n=None,
-    polach_a: float = POLACH_A,
-    polach_b_s_per_m: float = POLACH_B_S_PER_M,
+    law: CreepLaw = DEFAULT_LAW,
 ):
     """The lateral creep force Q_y = mu N f(xi) of eq (4) [N]. Arguments as for
     :func:`creep_force_ratio`.
@@ -313,10 +345,7 @@ def lateral_creep_force_n(
     >>> round(float(lateral_creep_force_n(0.02, 0.5, 100e3, 10.0)))
     46608
     """
-    ratio = creep_force_ratio(
-        creep, mu, normal_load_n, speed_m_s, creep_coefficient_n=creep_coefficient_n,
-        polach_a=polach_a, polach_b_s_per_m=polach_b_s_per_m,
-    )
+    ratio = creep_force_ratio(creep, mu, normal_load_n, speed_m_s, law=law)
     return np.asarray(mu, dtype=float) * np.asarray(normal_load_n, dtype=float) * ratio
 
 
@@ -325,9 +354,7 @@ def lateral_creep_force_function(
     normal_load_n,
     speed_m_s,
     *,
-    creep_coefficient_n=None,
-    polach_a: float = POLACH_A,
-    polach_b_s_per_m: float = POLACH_B_S_PER_M,
+    law: CreepLaw = DEFAULT_LAW,
 ):
     """Q_y(xi) = mu N f(xi) of eq (4) at fixed mu, N, V and C, as a function of xi alone [N].
 
@@ -345,8 +372,9 @@ def lateral_creep_force_function(
     mu = np.asarray(mu, dtype=float)
     load = np.asarray(normal_load_n, dtype=float)
     speed = np.asarray(speed_m_s, dtype=float)
-    initial_slope = _creep_coefficient(creep_coefficient_n, load) / (mu * load)
+    initial_slope = law.creep_coefficient_at(load) / (mu * load)
     limit_n = mu * load
+    polach_a, polach_b_s_per_m = law.polach_a, law.polach_b_s_per_m
 
     def force(creep):
         xi = np.asarray(creep, dtype=float)

@@ -10,12 +10,12 @@ xi_0 (eqs 2-4) gives the one-degree-of-freedom system of eq (5),
 with the *system parameter* X = N f'(xi_0) / V of eq (7). S < 0 (falling creep curve
 overcoming structural damping) makes the mode grow: squeal.
 
-Stable API used by other chapters (signatures will not change)::
+API used by other chapters (``law`` is the creep law's parameters,
+:class:`squeal.physics.contact.CreepLaw`, by default the module's sets)::
 
-    system_parameter_x(normal_load_n, creep, speed_m_s, mu, *, creep_coefficient_n=None,
-                       polach_a=contact.POLACH_A, polach_b_s_per_m=contact.POLACH_B_S_PER_M)
+    system_parameter_x(normal_load_n, creep, speed_m_s, mu, *, law=CreepLaw())
         -> X = N f'(xi) / V  [N s/m], eq (7); numpy-vectorised, all arguments broadcast.
-    system_damping_n_s_per_m(mode, normal_load_n, creep, speed_m_s, mu, **contact_kwargs)
+    system_damping_n_s_per_m(mode, normal_load_n, creep, speed_m_s, mu, *, law=CreepLaw())
         -> S = c + mu p**2 X  [N s/m], eq (5).
 
 ``mu`` is needed by X because the creep law saturates at mu N (a lower mu saturates the
@@ -34,6 +34,7 @@ import numpy as np
 from scipy import optimize
 
 from squeal.physics import contact
+from squeal.physics.contact import DEFAULT_LAW, CreepLaw
 
 
 def system_parameter_x(
@@ -42,9 +43,7 @@ def system_parameter_x(
     speed_m_s,
     mu,
     *,
-    creep_coefficient_n=None,
-    polach_a: float = contact.POLACH_A,
-    polach_b_s_per_m: float = contact.POLACH_B_S_PER_M,
+    law: CreepLaw = DEFAULT_LAW,
 ):
     """The system parameter X = N f'(xi) / V of eq (7) [N s/m].
 
@@ -58,10 +57,9 @@ def system_parameter_x(
         Rolling speed V [m/s], > 0.
     mu : array_like
         Friction coefficient mu_0 [-], > 0.
-    creep_coefficient_n : array_like, optional
-        Kalker's lateral creep coefficient C [N]; default computed from ``normal_load_n``.
-    polach_a, polach_b_s_per_m : float
-        Polach's falling-friction constants A [-] and B [s/m].
+    law : squeal.physics.contact.CreepLaw
+        The creep law's parameters (Polach's A and B, Kalker's C or the Hertz and Kalker
+        constants it is computed from).
 
     Returns
     -------
@@ -74,10 +72,7 @@ def system_parameter_x(
     """
     load = np.asarray(normal_load_n, dtype=float)
     speed = np.asarray(speed_m_s, dtype=float)
-    slope = contact.creep_force_ratio_slope(
-        creep, mu, load, speed, creep_coefficient_n=creep_coefficient_n,
-        polach_a=polach_a, polach_b_s_per_m=polach_b_s_per_m,
-    )
+    slope = contact.creep_force_ratio_slope(creep, mu, load, speed, law=law)
     return load * slope / speed
 
 
@@ -131,13 +126,13 @@ class WheelMode:
         )
 
 
-def system_damping_n_s_per_m(mode: WheelMode, normal_load_n, creep, speed_m_s, mu,
-                             **contact_kwargs):
+def system_damping_n_s_per_m(mode: WheelMode, normal_load_n, creep, speed_m_s, mu, *,
+                             law: CreepLaw = DEFAULT_LAW):
     """Combined structural and contact damping S = c + mu N f'(xi_0) p**2 / V of eq (5) [N s/m].
 
-    Arguments as for :func:`system_parameter_x`; ``contact_kwargs`` go to it.
+    Arguments as for :func:`system_parameter_x`.
     """
-    x = system_parameter_x(normal_load_n, creep, speed_m_s, mu, **contact_kwargs)
+    x = system_parameter_x(normal_load_n, creep, speed_m_s, mu, law=law)
     return system_damping_from_x(x, mu, mode.modal_damping_n_s_per_m, mode.participation_factor)
 
 
@@ -228,27 +223,16 @@ class OperatingPoint:
         Rolling speed V [m/s].
     mu : float
         Friction coefficient mu_0 [-].
-    creep_coefficient_n : float or None
-        Kalker's lateral creep coefficient C [N]; None = from the load (Hertz + Kalker).
-    polach_a, polach_b_s_per_m : float
-        Polach's falling-friction constants A [-] and B [s/m].
+    law : squeal.physics.contact.CreepLaw
+        The creep law's parameters (Polach's A and B; Kalker's C, by default from the load
+        with Hertz and Kalker).
     """
 
     normal_load_n: float
     creep: float
     speed_m_s: float
     mu: float
-    creep_coefficient_n: float | None = None
-    polach_a: float = contact.POLACH_A
-    polach_b_s_per_m: float = contact.POLACH_B_S_PER_M
-
-    def contact_kwargs(self) -> dict:
-        """Keyword arguments of the creep-law functions of :mod:`squeal.physics.contact`."""
-        return {
-            "creep_coefficient_n": self.creep_coefficient_n,
-            "polach_a": self.polach_a,
-            "polach_b_s_per_m": self.polach_b_s_per_m,
-        }
+    law: CreepLaw = DEFAULT_LAW
 
     def replace(self, **changes) -> OperatingPoint:
         """A copy with some fields changed, e.g. ``point.replace(mu=0.3)``."""
@@ -257,7 +241,7 @@ class OperatingPoint:
     def creep_force_n(self, creep):
         """Q_y(xi) = mu N f(xi) at this point's load, speed and friction [N]."""
         return contact.lateral_creep_force_n(
-            creep, self.mu, self.normal_load_n, self.speed_m_s, **self.contact_kwargs()
+            creep, self.mu, self.normal_load_n, self.speed_m_s, law=self.law
         )
 
 
@@ -269,7 +253,7 @@ def system_damping_at(mode: WheelMode, point: OperatingPoint, **changes):
     """
     values = {
         "normal_load_n": point.normal_load_n, "creep": point.creep,
-        "speed_m_s": point.speed_m_s, "mu": point.mu, **point.contact_kwargs(),
+        "speed_m_s": point.speed_m_s, "mu": point.mu, "law": point.law,
     }
     values.update(changes)
     return system_damping_n_s_per_m(
@@ -299,7 +283,7 @@ NOMINAL_POINT = OperatingPoint(normal_load_n=100e3, creep=0.015, speed_m_s=37.2 
 
 
 def system_parameter_x_speed_slope(normal_load_n, creep, speed_m_s, mu, *,
-                                   relative_step: float = 1e-5, **contact_kwargs):
+                                   relative_step: float = 1e-5, law: CreepLaw = DEFAULT_LAW):
     """dX/dV of the system parameter X of eq (7), by central difference [N s**2/m**2].
 
     The sensitivity the complex model calls dX/dV|_0 (eqs 10-13), here at a fixed nominal
@@ -314,6 +298,6 @@ def system_parameter_x_speed_slope(normal_load_n, creep, speed_m_s, mu, *,
     """
     speed = np.asarray(speed_m_s, dtype=float)
     h = relative_step * speed
-    x = [system_parameter_x(normal_load_n, creep, speed + sign * h, mu, **contact_kwargs)
+    x = [system_parameter_x(normal_load_n, creep, speed + sign * h, mu, law=law)
          for sign in (1.0, -1.0)]
     return (x[0] - x[1]) / (2.0 * h)

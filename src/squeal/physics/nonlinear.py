@@ -91,20 +91,18 @@ def _stacked_modal_rhs(mode: WheelMode, points):
     speed = np.array([pt.speed_m_s for pt in points], dtype=float)
     mu = np.array([pt.mu for pt in points], dtype=float)
     load = np.array([pt.normal_load_n for pt in points], dtype=float)
-    coefficient = np.array([float(contact.lateral_creep_coefficient_n(pt.normal_load_n))
-                            if pt.creep_coefficient_n is None else float(pt.creep_coefficient_n)
+    coefficient = np.array([float(pt.law.creep_coefficient_at(pt.normal_load_n))
                             for pt in points])
     if len(points) == 1:  # one run: scalars, so that its arithmetic is exactly the solo one
         xi0, speed, mu, load, coefficient = (float(a[0]) for a in
                                              (xi0, speed, mu, load, coefficient))
-    polach = {(pt.polach_a, pt.polach_b_s_per_m) for pt in points}
+    polach = {(pt.law.polach_a, pt.law.polach_b_s_per_m) for pt in points}
     if len(polach) != 1:
         raise ValueError("the stacked runs must share Polach's A and B")
-    (polach_a, polach_b), = polach
+    law = points[0].law.replace(creep_coefficient_n=coefficient)  # each run's C, computed once
 
     # contact.lateral_creep_force_n with mu, N, V and C fixed: bit for bit, fewer numpy calls
-    force = contact.lateral_creep_force_function(mu, load, speed, creep_coefficient_n=coefficient,
-                                                 polach_a=polach_a, polach_b_s_per_m=polach_b)
+    force = contact.lateral_creep_force_function(mu, load, speed, law=law)
     q0 = force(xi0)
 
     def rhs(_t, y):

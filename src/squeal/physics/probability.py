@@ -45,6 +45,7 @@ from scipy.special import ndtr
 
 from squeal import models
 from squeal.models import PAPER_MODEL, SQRT2, SquealModel
+from squeal.physics.contact import DEFAULT_LAW, CreepLaw
 from squeal.physics.dynamics import system_parameter_x
 
 KMH_PER_M_S = 3.6
@@ -494,16 +495,16 @@ def sample_passes(
     return pd.DataFrame({"speed_kmh": speed, "normal_load_n": load, "creep": xi})
 
 
-def system_parameter_x_samples(passes: pd.DataFrame, mu: float, **contact_kwargs):
+def system_parameter_x_samples(passes: pd.DataFrame, mu: float, law: CreepLaw = DEFAULT_LAW):
     """X = N f'(xi) / V [N s/m] of each pass (eq 7), with the creep law of
     :mod:`squeal.physics.contact`.
 
-    ``passes`` is a table from :func:`sample_passes`; ``contact_kwargs`` go to
-    :func:`squeal.physics.dynamics.system_parameter_x`.
+    ``passes`` is a table from :func:`sample_passes`; ``law`` is the creep law's parameters
+    (:class:`squeal.physics.contact.CreepLaw`).
     """
     return system_parameter_x(
         passes["normal_load_n"].to_numpy(), passes["creep"].to_numpy(),
-        passes["speed_kmh"].to_numpy() / KMH_PER_M_S, mu, **contact_kwargs,
+        passes["speed_kmh"].to_numpy() / KMH_PER_M_S, mu, law=law,
     )
 
 
