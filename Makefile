@@ -53,11 +53,12 @@ system:
 book: setup
 	SQUEAL_MEMO=on $(BIN)/jupyter-book build . --all -W --keep-going
 
-# Chapters are linted as the notebooks they become (ruff reads .ipynb cell by cell).
+# Chapters (and the report notebook of `squeal report`) are linted as the notebooks they become
+# (ruff reads .ipynb cell by cell).
 lint: setup
 	$(BIN)/ruff check src tests _ext $(wildcard benchmarks)
 	rm -rf _build/lint && mkdir -p _build/lint
-	for f in chapters/*.md; do \
+	for f in chapters/*.md src/squeal/report/template.md; do \
 	  grep -q '{code-cell}' $$f || continue; \
 	  $(BIN)/jupytext --quiet --to ipynb --output _build/lint/$$(basename $$f .md).ipynb $$f; \
 	done

@@ -17,7 +17,6 @@ from html_check import check_single_file
 
 from squeal import report
 from squeal.cli import build_parser
-from squeal.cli.report import notebook_options
 from squeal.plotting import legibility_problems
 from squeal.report import render
 
@@ -96,10 +95,8 @@ def assert_holds_the_fits(text: str, page: Page, fits: dict) -> None:
 
 @pytest.mark.chapter
 def test_report_notebook_runs_as_a_chapter_and_holds_what_fit_gives(campaign, tmp_path):
-    args = build_parser().parse_args(["report", *map(str, site_args(campaign)),
-                                      "--title", "Curve 7", "--out", "r.html"])
-    notebook = execute_myst(report.TEMPLATE, {"options": notebook_options(args),
-                                              "title": "Curve 7"}, cwd=tmp_path,
+    argv = [*map(str, site_args(campaign)), "--title", "Curve 7", "--out", "r.html"]
+    notebook = execute_myst(report.TEMPLATE, {"argv": argv}, cwd=tmp_path,
                             name="report-template")
     problems = legibility_problems(figures(notebook), column_px=render.COLUMN_PX)
     assert not problems, problems

@@ -28,17 +28,23 @@ def add_check_speed(subparsers) -> None:
     p.set_defaults(func=run_check_speed, bin_width=10.0)  # bins: only the mle fit's check
 
 
-def run_check_speed(args) -> int:
+def check_site_speed(args, alpha=None, beta=None, rejects_path=None):
+    """:func:`squeal.analysis.site.check_site_speed` of one site's files with this run's input
+    options (``squeal check-speed``, ``squeal report``); alpha and beta fitted unless given."""
     from squeal.analysis import site
 
+    return site.check_site_speed(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
+                                 rejects_path=rejects_path, max_speed_kmh=args.max_speed_kmh,
+                                 alpha=alpha, beta=beta, mu_intercept=args.mu0,
+                                 mu_slope_per_rh_percent=args.mu1)
+
+
+def run_check_speed(args) -> int:
     options.refuse_network_mode(args)
     if (args.alpha is None) != (args.beta is None):
         raise SquealError("check-speed: give both --alpha and --beta, or neither (fitted)")
     options.check_site_options(args, [("--rejects", args.rejects)])
-    result = site.check_site_speed(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
-                                   rejects_path=args.rejects, max_speed_kmh=args.max_speed_kmh,
-                                   alpha=args.alpha, beta=args.beta, mu_intercept=args.mu0,
-                                   mu_slope_per_rh_percent=args.mu1)
+    result = check_site_speed(args, args.alpha, args.beta, rejects_path=args.rejects)
     synthetic_input = output.is_simulated(args.passes)
     out = result.check.as_dict()
     out.update({"alpha_beta": result.alpha_beta, "n_passes_read": result.n_passes_read,

@@ -38,21 +38,25 @@ def add_fit(subparsers) -> None:
     p.set_defaults(func=run_fit)
 
 
-def run_fit(args) -> int:
+def analyse_site(args, methods, holdout_from=None):
+    """:func:`squeal.analysis.site.analyse_site` of one site's files with this run's input and
+    fit options (``squeal fit``, ``squeal report``), by each of ``methods``."""
     from squeal.analysis import site
 
+    return site.analyse_site(args.passes, args.weather, methods=methods, tz=args.tz,
+                             lenient=args.lenient, rejects_path=args.rejects,
+                             bin_width_percent=args.bin_width, mu_intercept=args.mu0,
+                             mu_slope_per_rh_percent=args.mu1, holdout_from=holdout_from,
+                             max_speed_kmh=args.max_speed_kmh, interval=args.interval)
+
+
+def run_fit(args) -> int:
     if args.plot:
         output.plot_format(args.plot)
     if options.network_mode(args):
         return sites.run_fit_network(args)
     options.check_site_options(args, [("--rejects", args.rejects), ("--plot", args.plot)])
-    analysis = site.analyse_site(args.passes, args.weather, methods=(args.method,), tz=args.tz,
-                                 lenient=args.lenient, rejects_path=args.rejects,
-                                 bin_width_percent=args.bin_width, mu_intercept=args.mu0,
-                                 mu_slope_per_rh_percent=args.mu1,
-                                 holdout_from=args.holdout_from,
-                                 max_speed_kmh=args.max_speed_kmh, interval=args.interval)
-    result = analysis[args.method]
+    result = analyse_site(args, (args.method,), args.holdout_from)[args.method]
     if args.plot:
         output.write_fit_plot(result, args.plot, output.site_name(args.passes),
                               synthetic=output.is_simulated(args.passes))

@@ -40,6 +40,21 @@ def add_report(subparsers) -> None:
                    help="also write REPORT.pdf beside it, printed by Chromium "
                         "(/usr/bin/chromium)")
     p.set_defaults(func=run_report)
+    record_words(p)
+
+
+def record_words(parser) -> None:
+    """Keep the words the subcommand was given as ``args.report_argv``: the report notebook
+    parses them again with this same parser, so it has the same options, whatever they are
+    (:func:`squeal.report.contents.parse`)."""
+    parse = parser.parse_known_args
+
+    def parse_known_args(args=None, namespace=None):
+        parsed, extras = parse(args, namespace)
+        parsed.report_argv = [str(a) for a in (args or [])]
+        return parsed, extras
+
+    parser.parse_known_args = parse_known_args
 
 
 def pdf_path(out: str) -> Path:
@@ -70,30 +85,11 @@ def check_report_options(args) -> list[tuple[str, object]]:
     return outputs
 
 
-def notebook_options(args) -> dict:
-    """The command's options as the report notebook's parameters (plain values; dates as
-    ``YYYY-MM-DD``)."""
-    skip = {"func", "command", "title", "out", "pdf"}
-    out = {}
-    for key, value in vars(args).items():
-        if key in skip:
-            continue
-        if hasattr(value, "strftime"):
-            value = f"{value:%Y-%m-%d}"
-        elif isinstance(value, Path):
-            value = str(value)
-        elif isinstance(value, (list, tuple)):
-            value = [str(v) for v in value]
-        out[key] = value
-    return out
-
-
 def run_report(args) -> int:
     from squeal import report
 
     check_report_options(args)
-    notebook = report.execute(notebook_options(args), args.title.strip(),
-                              progress=sys.stderr.isatty())
+    notebook = report.execute(args.report_argv, progress=sys.stderr.isatty())
     report.write_html(notebook, args.title.strip(), args.out)
     print(args.out)
     if args.pdf:

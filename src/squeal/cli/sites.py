@@ -108,13 +108,11 @@ def run_fit_network(args) -> int:
 
     options.check_model_options(args)
     net = load_network(args, [("--rejects", args.rejects), ("--plot", args.plot)])
-    fit_options = dict(method=args.method, bin_width_percent=args.bin_width,
-                   mu_intercept=args.mu0, mu_slope_per_rh_percent=args.mu1,
-                   interval=args.interval)
     synthetic_input = output.is_simulated(args.passes)
     if args.by != "site":
         (site, table), = net.sites.items()
-        fit = network_analysis.fit_one_site(table, str(args.passes), **fit_options)
+        fit = network_analysis.fit_one_site(table, str(args.passes),
+                                            **network_fit_options(args, args.method))
         if args.plot:
             output.write_fit_plot(fit, args.plot, site, synthetic=synthetic_input)
         out = fit.as_dict()
@@ -123,18 +121,34 @@ def run_fit_network(args) -> int:
         return 0
     if args.plot:
         check_plot_sites(net)
-    from squeal.io import network
-
-    truths = network.site_truths(args.passes) if synthetic_input else {}
-    result = network_analysis.analyse_network(
-        net, truths=truths, pooled_truth=network.pooled_truth(args.passes) if synthetic_input
-        else None, **fit_options)
+    result = analyse_network(args, net, args.method)
     if args.plot:
         output.write_network_plot(result, args.plot, synthetic=synthetic_input)
     out = result.as_dict()
     out["synthetic_input"] = synthetic_input
     output.print_report(args.json, out, [result.summary()], synthetic_input)
     return 0
+
+
+def network_fit_options(args, method: str) -> dict:
+    """This run's fit options as keywords of a network's fits
+    (:func:`squeal.analysis.network_analysis.analyse_network`)."""
+    return dict(method=method, bin_width_percent=args.bin_width, mu_intercept=args.mu0,
+                mu_slope_per_rh_percent=args.mu1, interval=args.interval)
+
+
+def analyse_network(args, net, method: str):
+    """Every site of ``net`` and the pooled model fitted by ``method`` with this run's options,
+    a synthetic network's generating values beside them (``squeal fit --by site``,
+    ``squeal report``)."""
+    from squeal.analysis import network_analysis
+    from squeal.io import network
+
+    synthetic_input = output.is_simulated(args.passes)
+    truths = network.site_truths(args.passes) if synthetic_input else {}
+    return network_analysis.analyse_network(
+        net, truths=truths, pooled_truth=network.pooled_truth(args.passes) if synthetic_input
+        else None, **network_fit_options(args, method))
 
 
 def check_plot_sites(net) -> None:

@@ -42,14 +42,14 @@ def template_notebook():
     return jupytext.read(TEMPLATE)
 
 
-def execute(options: dict, title: str, progress: bool = False, cwd=None,
-            timeout_s: int | None = None):
-    """Execute the report notebook with ``options`` (see :mod:`squeal.report.contents`) and
-    ``title``; return the executed notebook (nothing is written).
+def execute(argv, progress: bool = False, cwd=None, timeout_s: int | None = None):
+    """Execute the report notebook for ``squeal report ARGV`` (the words of its command line,
+    which the notebook parses again: :func:`squeal.report.contents.parse`); return the
+    executed notebook (nothing is written).
 
     ``progress``: papermill's bar (tqdm, on stderr), one step per cell, named by the cell.
-    Paths in ``options`` are read relative to ``cwd`` (default: the current folder), so an
-    error names a file as the user wrote it.
+    Paths are read relative to ``cwd`` (default: the current folder), so an error names a file
+    as the user wrote it.
 
     Raises
     ------
@@ -64,7 +64,7 @@ def execute(options: dict, title: str, progress: bool = False, cwd=None,
     bar = {"desc": "squeal report", "unit": "step", "leave": False} if progress else False
     try:
         return papermill.execute_notebook(
-            template_notebook(), None, parameters={"options": options, "title": title},
+            template_notebook(), None, parameters={"argv": [str(a) for a in argv]},
             kernel_name="python3", progress_bar=bar, cwd=str(cwd or os.getcwd()),
             execution_timeout=timeout_s, log_output=False,
             # the kernel's own log (e.g. that its local sockets are not encrypted) is not the

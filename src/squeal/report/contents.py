@@ -1,19 +1,16 @@
 """What ``squeal report`` shows, made by the library's own calls; the report notebook
 (``template.md``) calls these functions and displays what they return.
 
-Every number comes from the call ``squeal fit`` (or ``compare``, ``check-speed``) makes on the
-same files and options: a site is read by :func:`squeal.io.daytable.load_days` and fitted by
-:func:`squeal.analysis.site.fit_day_table` (what :func:`squeal.analysis.site.analyse_site`
-does), a network by :func:`squeal.io.engines.load_network_days` and
-:func:`squeal.analysis.network_analysis.analyse_network`; the rivals are
-:func:`squeal.stats.rivals.compare_rivals`, the speed check
-:func:`squeal.analysis.site.check_site_speed`. So the report's alpha and beta are those of
-``squeal fit --json`` with the same options, to the last digit.
-
-``options`` is the dictionary of the command's options (``vars(args)`` of ``squeal report``,
-dates as ``YYYY-MM-DD`` text): ``passes``, ``weather``, ``tz``, ``lenient``, ``rejects``,
-``max_speed_kmh``, ``by``, ``sites``, ``engine``, ``scheduler``, ``workers``, ``bin_width``,
-``mu0``, ``mu1``, ``interval``, ``holdout_from``.
+``args`` is the parsed command line of ``squeal report`` (:func:`parse`, from the words the
+command was given), and every number comes from the call the other commands make with the same
+options: a site is read and fitted by :func:`squeal.cli.fit.analyse_site` (what ``squeal fit``
+runs, :func:`squeal.analysis.site.analyse_site`), a network by
+:func:`squeal.cli.sites.load_network` and :func:`squeal.cli.sites.analyse_network` (``squeal
+fit --by site``), the held-out days by :func:`squeal.analysis.site.fit_day_table` (``squeal fit
+--holdout-from``), the rivals by :func:`squeal.stats.rivals.compare_rivals` (``squeal
+compare``), the speed check by :func:`squeal.cli.check_speed.check_site_speed`. So the report's
+alpha and beta are those of ``squeal fit --json`` with the same options, to the last digit,
+and an input option added to those commands reaches the report too.
 """
 
 from __future__ import annotations
@@ -21,7 +18,6 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import pandas as pd
 
@@ -37,30 +33,25 @@ METHODS = ("bins", "mle")
 MAX_SITES = 60
 
 
-def fit_options(options: dict) -> dict:
-    """The fit options of ``squeal fit`` (``--bin-width``, ``--mu0``, ``--mu1``,
-    ``--interval``) as keywords of :func:`squeal.analysis.site.fit_day_table`."""
-    return {"bin_width_percent": options["bin_width"], "mu_intercept": options["mu0"],
-            "mu_slope_per_rh_percent": options["mu1"], "interval": options["interval"]}
+def parse(argv):
+    """The options of ``squeal report ARGV`` (the command's own parser)."""
+    from squeal.cli import build_parser
+
+    return build_parser().parse_args(["report", *map(str, argv)])
 
 
-def read_options(options: dict) -> dict:
-    """The reading options of ``squeal fit`` as keywords of :func:`squeal.io.daytable.load_days`."""
-    return {"tz": options.get("tz"), "lenient": bool(options.get("lenient")),
-            "rejects_path": options.get("rejects"),
-            "max_speed_kmh": options["max_speed_kmh"]}
+def fit_options(args) -> dict:
+    """The fit options (``--bin-width``, ``--mu0``, ``--mu1``, ``--interval``) as keywords of
+    :func:`squeal.analysis.site.fit_day_table`."""
+    return {"bin_width_percent": args.bin_width, "mu_intercept": args.mu0,
+            "mu_slope_per_rh_percent": args.mu1, "interval": args.interval}
 
 
-def is_network(options: dict) -> bool:
-    """The network path of ``squeal fit`` (``--by site``, an engine, ``--sites`` or a passes
-    folder), as :func:`squeal.cli.options.network_mode` decides it."""
-    return (options.get("by") == "site" or options.get("engine") in ("duckdb", "dask")
-            or options.get("sites") is not None or Path(options["passes"]).is_dir())
+def is_network(args) -> bool:
+    """The network path of ``squeal fit`` (:func:`squeal.cli.options.network_mode`)."""
+    from squeal.cli import options
 
-
-def holdout_date(options: dict):
-    text = options.get("holdout_from")
-    return None if text is None else pd.Timestamp(text)
+    return options.network_mode(args)
 
 
 @dataclass
@@ -93,86 +84,36 @@ class Report:
     (:class:`squeal.analysis.network_analysis.NetworkFit`)."""
 
     title: str
-    options: dict
+    args: object  # the command's options (argparse.Namespace)
     synthetic: bool
     sites: list[SiteSection]
     network: object | None = None  # squeal.io.engines.NetworkDays
     network_fits: dict | None = None  # method -> NetworkFit
 
 
-def synthetic_input(options: dict) -> bool:
+def synthetic_input(args) -> bool:
     """The passes are a ``squeal simulate`` campaign (its ``truth.json`` beside them)."""
-    from squeal.io import manifest
+    from squeal.cli import output
 
-    return manifest.truth_beside(options["passes"]) is not None
-
-
-def site_name(options: dict) -> str:
-    """A site read from files is named by its passes path, as given."""
-    passes = options["passes"]
-    paths = passes if isinstance(passes, list) else [passes]
-    return str(paths[0]) if len(paths) == 1 else f"{paths[0]} and {len(paths) - 1} more"
+    return output.is_simulated(args.passes)
 
 
-def read_site(options: dict):
-    """A site's per-day table (:func:`squeal.io.daytable.load_days`, as ``squeal fit`` reads)."""
-    from squeal.io import daytable
-
-    return daytable.load_days(options["passes"], options["weather"], **read_options(options))
-
-
-def fit_site(table, options: dict) -> site_analysis.SiteAnalysis:
-    """Both methods on a site's table, as :func:`squeal.analysis.site.analyse_site` fits them."""
-    return site_analysis.fit_day_table(
-        table, str(options["passes"]), METHODS,
-        truth=site_analysis.generating_values(options["passes"]), **fit_options(options))
-
-
-def read_network(options: dict):
-    """A network's per-site day tables, as ``squeal fit --by site`` reads them."""
-    from squeal.io import engines
-
-    net = engines.load_network_days(
-        options["passes"], options["weather"], sites_path=options.get("sites"),
-        tz=options.get("tz"), lenient=bool(options.get("lenient")),
-        rejects_path=options.get("rejects"), engine=options.get("engine", "auto"),
-        scheduler=options.get("scheduler"),
-        workers=options.get("workers") or engines.default_workers(),
-        max_speed_kmh=options["max_speed_kmh"])
-    if options.get("by") != "site" and len(net.sites) != 1:
-        raise SquealError(f"{options['passes']}: the passes hold {len(net.sites)} sites "
-                          f"({', '.join(list(net.sites)[:5])}...): give --by site")
-    return net
-
-
-def fit_network(net, options: dict) -> dict:
-    """:func:`squeal.analysis.network_analysis.analyse_network` by each method (what ``squeal fit
-    --by site --method M`` fits), with a synthetic network's generating values."""
-    from squeal.analysis import network_analysis
-    from squeal.io import network
-
-    synthetic = synthetic_input(options)
-    truths = network.site_truths(options["passes"]) if synthetic else {}
-    pooled = network.pooled_truth(options["passes"]) if synthetic else None
-    return {m: network_analysis.analyse_network(net, truths=truths, pooled_truth=pooled,
-                                                method=m, **fit_options(options))
-            for m in METHODS}
-
-
-def build(options: dict, title: str) -> Report:
+def build(args) -> Report:
     """Read and fit (the long steps), as ``squeal fit`` does; the other parts of each site's
     section are added by :func:`complete_site`."""
-    synthetic = synthetic_input(options)
-    if not is_network(options):
-        table = read_site(options)
-        section = SiteSection(site_name(options), fit_site(table, options), synthetic)
-        return Report(title, options, synthetic, [section])
-    net = read_network(options)
+    from squeal.cli import fit, output, sites
+
+    synthetic, title = synthetic_input(args), args.title.strip()
+    if not is_network(args):
+        analysis = fit.analyse_site(args, METHODS)
+        section = SiteSection(output.site_name(args.passes), analysis, synthetic)
+        return Report(title, args, synthetic, [section])
+    net = sites.load_network(args, [])
     if len(net.sites) > MAX_SITES:
         raise SquealError(f"report: {len(net.sites)} sites; a report holds at most {MAX_SITES} "
                           "(one section each): report a subset, or use 'squeal fit --by site "
                           "--json'")
-    fits = fit_network(net, options)
+    fits = {m: sites.analyse_network(args, net, m) for m in METHODS}
     sections = []
     for s in net.sites:
         per_method = {m: fits[m].site_fits.get(s) for m in METHODS}
@@ -183,29 +124,29 @@ def build(options: dict, title: str) -> Report:
             table=first.table, fits={m: f.fit for m, f in per_method.items()},
             truth=first.truth)
         sections.append(SiteSection(s, analysis, synthetic))
-    return Report(title, options, synthetic, sections, network=net, network_fits=fits)
+    return Report(title, args, synthetic, sections, network=net, network_fits=fits)
 
 
-def complete_site(section: SiteSection, options: dict, network: bool) -> SiteSection:
+def complete_site(section: SiteSection, args, network: bool) -> SiteSection:
     """The held-out days, the rivals and (for a site's own files) the speed check of a
     section; a part that cannot be made gets its reason in ``section.notes``."""
     table, where = section.analysis.table, section.name
-    holdout_from = holdout_date(options)
+    holdout_from = args.holdout_from
     try:
         if holdout_from is None:
             holdout_from = rivals.default_holdout_from(table.days)
             section.notes["holdout_default"] = True
         section.holdout = site_analysis.fit_day_table(
             table, where, METHODS, holdout_from=holdout_from, truth=section.analysis.truth,
-            **fit_options(options))
+            **fit_options(args))
     except SquealError as err:
         section.notes["holdout"] = str(err)
     try:
         kappa = site_analysis.used_passes_kappa(table, where)
         section.comparison = rivals.compare_rivals(
-            table.days, kappa, holdout_from=holdout_date(options),
-            bin_width_percent=options["bin_width"], mu_intercept=options["mu0"],
-            mu_slope_per_rh_percent=options["mu1"])
+            table.days, kappa, holdout_from=args.holdout_from,
+            bin_width_percent=args.bin_width, mu_intercept=args.mu0,
+            mu_slope_per_rh_percent=args.mu1)
     except SquealError as err:
         section.notes["comparison"] = str(err)
     if network:
@@ -213,12 +154,10 @@ def complete_site(section: SiteSection, options: dict, network: bool) -> SiteSec
             "the pass-level speed check reads one site's passes file ('squeal check-speed'); "
             "the network's passes are read as per-day counts")
         return section
+    from squeal.cli import check_speed
+
     try:
-        section.speed = site_analysis.check_site_speed(
-            options["passes"], options["weather"], tz=options.get("tz"),
-            lenient=bool(options.get("lenient")), rejects_path=None,
-            max_speed_kmh=options["max_speed_kmh"], mu_intercept=options["mu0"],
-            mu_slope_per_rh_percent=options["mu1"])
+        section.speed = check_speed.check_site_speed(args)  # the rejects are written once
     except SquealError as err:
         section.notes["speed"] = str(err)
     return section
@@ -226,24 +165,25 @@ def complete_site(section: SiteSection, options: dict, network: bool) -> SiteSec
 
 # -- tables ---------------------------------------------------------------------------------
 
-def options_table(options: dict) -> results.Table:
+def options_table(args) -> results.Table:
     """The inputs and the options the report was made with."""
     shown = {
-        "passes": options["passes"], "weather": options["weather"],
-        "time zone (--tz)": options.get("tz") or "(none: the date written in each timestamp)",
-        "bad rows": "set aside (--lenient), written to " + str(options.get("rejects"))
-        if options.get("lenient") else "stop the run (strict)",
-        "humidity bins [%RH]": f"{options['bin_width']:g}",
-        "friction line, eq (14)": f"mu(H) = {options['mu0']:g} + ({options['mu1']:g}) H",
-        "intervals (--interval)": options["interval"],
-        "first held-out day": options.get("holdout_from") or "(default: after the first "
-                                                             "two thirds of the days)",
+        "passes": args.passes, "weather": args.weather,
+        "time zone (--tz)": args.tz or "(none: the date written in each timestamp)",
+        "bad rows": "set aside (--lenient), written to " + str(args.rejects)
+        if args.lenient else "stop the run (strict)",
+        "humidity bins [%RH]": f"{args.bin_width:g}",
+        "friction line, eq (14)": f"mu(H) = {args.mu0:g} + ({args.mu1:g}) H",
+        "intervals (--interval)": args.interval,
+        "first held-out day": (f"{args.holdout_from:%Y-%m-%d}" if args.holdout_from is not None
+                               else "(default: after the first two thirds of the days)"),
     }
-    if is_network(options):
-        shown["sites (--by site)"] = "one section per site" if options.get("by") else "one"
-        shown["engine"] = options.get("engine", "auto")
-    frame = pd.DataFrame({"value": [", ".join(map(str, v)) if isinstance(v, list) else str(v)
-                                    for v in shown.values()]}, index=pd.Index(list(shown)))
+    if is_network(args):
+        shown["sites (--by site)"] = "one section per site" if args.by else "one"
+        shown["engine"] = args.engine
+    frame = pd.DataFrame({"value": [", ".join(map(str, v)) if isinstance(v, (list, tuple))
+                                    else str(v) for v in shown.values()]},
+                         index=pd.Index(list(shown)))
     return results.Table(frame, "Inputs and options", header=False)
 
 

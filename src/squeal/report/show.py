@@ -87,7 +87,7 @@ def header_parts(report: contents.Report) -> list:
                        f"(eqs 14-16, Figure 7) of {where}.", "lead")]
     if report.synthetic:
         parts.append(paragraph(SYNTHETIC_BANNER, "synthetic"))
-    parts.append(contents.options_table(report.options))
+    parts.append(contents.options_table(report.args))
     if report.network is not None and len(report.sites) > 1:
         items = "".join(f'<li><a href="#{anchor(s.name)}">{html.escape(s.name)}</a></li>'
                         for s in report.sites)
