@@ -76,8 +76,11 @@ def test_site_figure_has_the_name_and_the_paper_line_at_the_site_speeds(field_li
     assert ax.get_title() == "Sydney down line"
     paper = line_labelled(ax, "paper's eq (16)")
     rh = paper.get_xdata()
-    np.testing.assert_allclose(paper.get_ydata(), models.squeal_probability_vs_humidity(
-        rh, mean_speed_kmh=t.mean_speed_kmh, sd_speed_kmh=t.sd_speed_kmh), rtol=1e-12)
+    site_speeds = models.PAPER_MODEL.replace(mean_speed_kmh=t.mean_speed_kmh,
+                                             sd_speed_kmh=t.sd_speed_kmh)
+    np.testing.assert_allclose(paper.get_ydata(),
+                               models.squeal_probability_vs_humidity(rh, site_speeds),
+                               rtol=1e-12)
     assert (f"at this site's speeds ({t.mean_speed_kmh:.1f} ± {t.sd_speed_kmh:.1f} km/h)"
             in paper.get_label())
     at_paper_speeds = models.squeal_probability_vs_humidity(rh)

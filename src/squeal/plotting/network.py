@@ -21,7 +21,7 @@ def plot_pooled_beta(network_fit, ax=None, synthetic: bool = False):
 
     Sites without a fit are listed with "no fit" and no point.
     """
-    from squeal.paper import paper_value
+    from squeal.models import PAPER_MODEL
 
     ax = book_axes(ax)
     if synthetic:
@@ -48,8 +48,8 @@ def plot_pooled_beta(network_fit, ax=None, synthetic: bool = False):
         ax.axvline(pool.beta, color=colors[1], linewidth=1.4,
                    label=f"pooled β = {signed_text(pool.beta, 3)} ({100 * pool.confidence:g} % "
                          "interval shaded)")
-    ax.axvline(paper_value("beta"), color="0.3", linestyle=":", linewidth=1.2,
-               label=f"paper's β = {signed_text(paper_value('beta'))}")
+    ax.axvline(PAPER_MODEL.beta, color="0.3", linestyle=":", linewidth=1.2,
+               label=f"paper's β = {signed_text(PAPER_MODEL.beta)}")
     ax.set_yticks(y, sites)
     ax.set_ylim(-0.8, len(sites) - 0.2 + 0.9)  # room for the legend above the first row
     ax.set_xlabel("β of eq (16) [-]")
