@@ -1,7 +1,7 @@
 """Calibration of held-out days: how often the intervals of the observed rates contain the
 predicted rate, binomial (Wilson) against quasi-binomial at the fit's dispersion.
 
-For each SYNTHETIC site of :func:`squeal.io.network.simulate_network_days` (seeds 0, 1, ...; 12
+For each SYNTHETIC site of :func:`squeal.studies.network.simulate_network_days` (seeds 0, 1, ...; 12
 site designs each), the days before :func:`squeal.stats.rivals.default_holdout_from` (the first
 two thirds) are fitted by maximum likelihood, the later days are grouped by predicted P
 (:func:`squeal.stats.diagnostics.calibration_table`, 10 groups) and each group's 95 % interval
@@ -26,15 +26,15 @@ from pathlib import Path
 
 import pandas as pd
 
-from squeal.io import network
-from squeal.stats import diagnostics, rivals
+from squeal.stats import diagnostics, fitting, rivals
+from squeal.studies import network
 
 
 def site_rows(seed: int, years: float) -> list[dict]:
     rows = []
     for site, v in network.simulate_network_days(n_sites=12, seed=seed, years=years).items():
         days, kappa = v["days"], v["truth"]["kappa"]
-        fit, _, _, test = diagnostics.fit_with_holdout(
+        fit, _, _, test = fitting.fit_with_holdout(
             days, kappa, rivals.default_holdout_from(days), method="mle")
         p = diagnostics.fit_probability(fit, test)
         for kind, phi in (("binomial", 1.0), ("quasi-binomial", fit.dispersion)):
