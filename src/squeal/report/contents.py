@@ -226,12 +226,13 @@ def estimates_table(analysis: site_analysis.SiteAnalysis) -> results.Table:
                    "beta": r["beta"], "std err β": r["beta_se"],
                    f"{level} CI of β": _interval(r["beta_lo"], r["beta_hi"]),
                    "corr(α, β)": r["corr_alpha_beta"], "R² (bins)": r["r2_pearson"],
-                   "dispersion": r["dispersion"], "log-lik": f.log_likelihood,
-                   "intervals": f.se_method}
+                   "dispersion": r["dispersion"], "log-lik": f.log_likelihood}
     frame = pd.DataFrame.from_dict(rows, orient="index")
     frame.index.name = "method"
+    how = "; ".join(f"{m}: {f.se_method}" for m, f in analysis.fits.items())
     return results.Table(frame, "Fits of eq (16): least squares of the bin means (bins, the "
-                                "paper's) and binomial probit maximum likelihood (mle)",
+                                "paper's) and binomial probit maximum likelihood (mle); "
+                                f"intervals from {how}",
                          formats={"alpha": ".4f", "std err α": ".4f", "beta": ".4f",
                                   "std err β": ".4f", "corr(α, β)": ".3f", "R² (bins)": ".4f",
                                   "dispersion": ".3f", "log-lik": ".2f"})

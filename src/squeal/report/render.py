@@ -41,7 +41,14 @@ pre { background: #f7f7f7; padding: 0.5rem; overflow-x: auto; font-size: 0.82rem
 code { font-size: 0.9em; }
 nav.sites ul { columns: 4; }
 .output { overflow-x: auto; }
-@media print { h2 { break-before: page; } img, table { break-inside: avoid; } }
+@media print {
+  main { max-width: none; padding: 0; }
+  h2[id^="site-"] { break-before: page; }
+  h2, h3 { break-after: avoid; }
+  img, table { break-inside: avoid; }
+  table { font-size: 8pt; }
+  .output { overflow: visible; }
+}
 """.replace("@COLUMN@", str(COLUMN_PX))
 
 MIME_ORDER = ("text/html", "image/png", "text/markdown", "text/plain")
