@@ -21,6 +21,10 @@ from squeal.errors import SquealError
 
 TEMPLATE = Path(__file__).with_name("template.md")
 
+#: The kernel that executes the report notebook (ipykernel's, this same Python), and how long
+#: it may take to start [s] (a busy machine: papermill's default of 60 s was not always enough).
+KERNEL, KERNEL_START_S = "python3", 300
+
 
 class ReportFailed(RuntimeError):
     """The report notebook failed for a reason that is not the user's input (a bug)."""
@@ -59,17 +63,21 @@ def execute(argv, progress: bool = False, cwd=None, timeout_s: int | None = None
         Any other failure of a cell.
     """
     import papermill
+    from jupyter_client.kernelspec import NoSuchKernel
     from papermill.exceptions import PapermillExecutionError
 
     bar = {"desc": "squeal report", "unit": "step", "leave": False} if progress else False
     try:
         return papermill.execute_notebook(
             template_notebook(), None, parameters={"argv": [str(a) for a in argv]},
-            kernel_name="python3", progress_bar=bar, cwd=str(cwd or os.getcwd()),
-            execution_timeout=timeout_s, log_output=False,
+            kernel_name=KERNEL, progress_bar=bar, cwd=str(cwd or os.getcwd()),
+            execution_timeout=timeout_s, start_timeout=KERNEL_START_S, log_output=False,
             # the kernel's own log (e.g. that its local sockets are not encrypted) is not the
             # user's business: errors only
             extra_arguments=["--IPKernelApp.log_level=ERROR"])
+    except NoSuchKernel:
+        raise SquealError(f"report: no Jupyter kernel {KERNEL!r} to execute the report "
+                          "notebook (pip install ipykernel)") from None
     except PapermillExecutionError as err:
         if err.ename in _user_error_names():
             raise SquealError(err.evalue) from None
