@@ -72,9 +72,10 @@ def execute(argv, progress: bool = False, cwd=None, timeout_s: int | None = None
             template_notebook(), None, parameters={"argv": [str(a) for a in argv]},
             kernel_name=KERNEL, progress_bar=bar, cwd=str(cwd or os.getcwd()),
             execution_timeout=timeout_s, start_timeout=KERNEL_START_S, log_output=False,
-            # the kernel's own log (e.g. that its local sockets are not encrypted) is not the
-            # user's business: errors only
-            extra_arguments=["--IPKernelApp.log_level=ERROR"])
+            # the kernel's own log is not the user's business (that its local sockets are not
+            # encrypted; on a busy machine, the interrupt that ends a kernel slow to shut down):
+            # a cell's error reaches the command through papermill
+            extra_arguments=["--IPKernelApp.log_level=CRITICAL"])
     except NoSuchKernel:
         raise SquealError(f"report: no Jupyter kernel {KERNEL!r} to execute the report "
                           "notebook (pip install ipykernel)") from None
