@@ -59,7 +59,7 @@ def test_one_list_of_fields_for_json_and_text(campaign):
                                tz="Australia/Adelaide")["bins"]
     out = json.loads(result.to_json())
     keys = ([f.key for f in fitting.FIT_FIELDS] + [f.key for f in site.SITE_FIELDS]
-            + ["synthetic_input", "truth", "target", "bins"])
+            + list(daytable.DAY_TABLE_PARTS) + ["synthetic_input", "truth", "target", "bins"])
     assert list(out) == keys
     text = str(result.summary())
     for f in site.SITE_FIELDS + fitting.FIT_SUMMARY_FIELDS:

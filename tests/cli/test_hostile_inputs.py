@@ -91,11 +91,11 @@ def test_other_offset_forms_are_refused_not_guessed(tmp_path, run, stamp):
 
 def test_sub_daily_weather_with_hour_offsets_is_averaged_on_the_right_day(tmp_path, run):
     passes = write(tmp_path, "p.csv", "timestamp,speed_kmh,squeal\n2019-03-01T09:00:00+10,30,0\n")
-    weather = write(tmp_path, "w.csv", "timestamp,rh_percent\n2019-03-01T06:00:00+10,50\n"
-                    "2019-03-01T12:00:00+10,70\n2019-03-01T23:30:00+10,90\n"
-                    "2019-03-02T00:30:00+10,10\n")
+    weather = write(tmp_path, "w.csv", "timestamp,rh_percent\n2019-03-01T03:00:00+10,70\n"
+                    "2019-03-01T06:00:00+10,50\n2019-03-01T12:00:00+10,70\n"
+                    "2019-03-01T23:30:00+10,90\n2019-03-02T00:30:00+10,10\n")
     assert days_of(run("days", "--passes", passes, "--weather", weather, "--tz",
-                       "Australia/Brisbane")) == ["2019-03-01,1,0,70,30"]
+                       "Australia/Brisbane")) == ["2019-03-01,1,0,70,30,4"]
 
 
 # ------------------------------------------------------------------------------------------
@@ -173,18 +173,37 @@ def test_line_numbers_after_quoted_newlines_and_stray_crs(tmp_path, run):
         "squeal: error: p.csv:4: expected 4 comma-separated fields, got 2")
 
 
-def test_duplicate_rows_are_their_own_reason(tmp_path, run):
+def test_exact_repeats_are_kept_and_said(tmp_path, run):
+    # Two axles of one train in one second at one speed are equal rows: kept and counted.
     text = PASSES + "2019-03-01T09:00:00+10:30,30,0\n2019-03-01T09:00:00+10:30,30,1\n"
     passes = write(tmp_path, "p.csv", text)
     weather = write(tmp_path, "w.csv", WEATHER)
-    assert "p.csv:5: duplicate row: every field equals line 2" in error_line(
+    status, out, err = run("days", "--passes", passes, "--weather", weather)
+    assert status == 0, err
+    assert out.splitlines()[1] == "2019-03-01,4,2,50,27.5"
+    assert "1 rows repeat an earlier row exactly: kept" in "\n".join(err)
+    table = daytable.load_days(tmp_path / passes, tmp_path / weather)
+    assert table.n_passes_repeated == 1 and table.n_passes_used == 5
+    assert table.accounting_holds()
+    status, out, err = run("days", "--passes", passes, "--weather", weather, "--drop-repeats")
+    assert status == 0, err
+    assert out.splitlines()[1] == "2019-03-01,3,2,50,26.6667"
+    assert re.search(r"of them exact repeats dropped\s+1\n", "\n".join(err) + "\n")
+
+
+def test_duplicate_rows_of_one_axle_are_their_own_reason(tmp_path, run):
+    text = ("timestamp,speed_kmh,squeal,axle_id\n2019-03-01T09:00:00+10:30,30,0,1\n"
+            "2019-03-01T09:00:00+10:30,30,0,2\n2019-03-01T09:00:00+10:30,30,0,1\n")
+    passes = write(tmp_path, "p.csv", text)
+    weather = write(tmp_path, "w.csv", WEATHER)
+    assert "p.csv:4: duplicate row: every field equals line 2, axle_id included" in error_line(
         run("days", "--passes", passes, "--weather", weather))
     status, _, err = run("days", "--passes", passes, "--weather", weather, "--lenient",
                          "--rejects", "r.csv")
     assert status == 0
     assert re.search(r"of them duplicate rows\s+1\n", "\n".join(err) + "\n")
     table = daytable.load_days(tmp_path / passes, tmp_path / weather, lenient=True)
-    assert table.n_passes_duplicate == 1 and table.n_passes_used == 4
+    assert table.n_passes_duplicate == 1 and table.n_passes_used == 2
     assert table.accounting_holds()
 
 
@@ -281,7 +300,7 @@ def test_a_bom_half_hourly_file_whose_rh_is_the_last_column(tmp_path, run):
           "hm,023000,2019,03,01,09,30, 57\n")
     passes = write(tmp_path, "p.csv", PASSES)
     assert days_of(run("days", "--passes", passes, "--weather", "hm.txt", "--tz",
-                       "Australia/Adelaide")) == ["2019-03-01,2,1,56,25"]
+                       "Australia/Adelaide", "--min-readings", "2")) == ["2019-03-01,2,1,56,25,2"]
 
 
 def test_an_unreadable_input_is_one_line(tmp_path, run, monkeypatch):

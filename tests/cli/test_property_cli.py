@@ -1,7 +1,7 @@
 """Property test: ``squeal days`` and ``squeal fit`` on generated files, run as a user would.
 
 Hypothesis writes passes files -- rows valid and invalid in known ways (every offset form,
-naive times, bad numbers, absurd speeds, bad squeal words, short rows, exact duplicates, quoted
+naive times, bad numbers, absurd speeds, bad squeal words, short rows, exact repeats, quoted
 fields with newlines, padded headers and fields), with LF, CRLF or CR line ends, or plain random
 bytes -- and a daily weather file, and runs the installed ``squeal`` on them. For every file:
 
@@ -40,7 +40,7 @@ SETTINGS = settings(max_examples=12, derandomize=True, deadline=None, database=N
 @dataclass
 class Row:
     fields: list[str]
-    valid: bool  # by construction, before duplicates are considered
+    valid: bool  # by construction (an exact repeat of a valid row is valid: kept)
     stamp: str = ""
     speed: float = 0.0
     squeal: bool = False
@@ -58,8 +58,9 @@ def passes_rows(draw, tz):
     rows: list[Row] = []
     note = draw(st.booleans())
     for _ in range(draw(st.integers(1, 14))):
-        if rows and draw(st.integers(0, 7)) == 7:  # the same row written twice
-            rows.append(Row(list(rows[-1].fields), False))
+        if rows and draw(st.integers(0, 7)) == 7:  # the same row written twice: kept
+            last = rows[-1]
+            rows.append(Row(list(last.fields), last.valid, last.stamp, last.speed, last.squeal))
             continue
         date = draw(st.sampled_from(DATES))
         clock = f"{draw(st.integers(9, 17)):02d}:{draw(st.integers(0, 59)):02d}:00"
@@ -119,12 +120,9 @@ def _digests(folder: Path) -> dict:
 
 
 def _expected(rows: list[Row], tz, rh: dict) -> pd.DataFrame:
-    seen, good = set(), []
+    good = []
     for r in rows:
-        key = tuple(f.strip('"') if f.startswith('"') else f for f in r.fields)
-        duplicate = key in seen
-        seen.add(key)
-        if r.valid and not duplicate:
+        if r.valid:
             good.append({"date": _stamp_day(r.stamp, tz), "speed": r.speed, "sq": r.squeal})
     frame = pd.DataFrame(good, columns=["date", "speed", "sq"])
     frame = frame[frame["date"].isin(list(rh))]
@@ -214,9 +212,9 @@ def test_squeal_fit_on_generated_files(tmp_path_factory, case):
 def test_the_oracle_agrees_with_itself():
     """The recomputation is itself checked on a hand-made file."""
     rows = [Row(["2019-01-01T09:00:00+10", "30", "1"], True, "2019-01-01T09:00:00+10", 30, True),
-            Row(["2019-01-01T09:00:00+10", "30", "1"], False),
+            Row(["2019-01-01T09:00:00+10", "30", "1"], True, "2019-01-01T09:00:00+10", 30, True),
             Row(["2019-01-02T23:50:00-03", "10", "0"], True, "2019-01-02T23:50:00-03", 10, False)]
     want = _expected(rows, TZ, {"2019-01-01": 50, "2019-01-03": 70})
     assert want.to_csv(index=False) == io.StringIO(
-        "date,n_passes,n_squeal,rh_percent,mean_speed_kmh\n2019-01-01,1,1,50.0,30.0\n"
+        "date,n_passes,n_squeal,rh_percent,mean_speed_kmh\n2019-01-01,2,2,50.0,30.0\n"
         "2019-01-03,1,0,70.0,10.0\n").getvalue()

@@ -16,6 +16,8 @@ import pytest
 from squeal import cli
 from squeal.errors import InputError, SquealError
 from squeal.io import daytable
+from squeal.io.formats import PassesFormat
+from squeal.io.inputs import ReadOptions
 from squeal.io.passes import local_day_from_instant, read_passes
 
 ADELAIDE = "Australia/Adelaide"
@@ -141,9 +143,14 @@ def test_sub_daily_weather_is_averaged_per_local_day(tmp_path, good):
     weather = write(tmp_path, "w.csv", "timestamp,rh_percent\n"
                     "2019-01-01T09:00:00+10:30,30\n2019-01-01T15:00:00+10:30,50\n"
                     "2019-01-02T09:00:00+10:30,60\n2019-01-03T09:00:00+10:30,70\n")
-    table = daytable.load_days(good[0], weather, tz=ADELAIDE)
+    table = daytable.load_days(good[0], weather, tz=ADELAIDE,
+                               reading=ReadOptions(min_readings=1))
     assert table.days["rh_percent"].tolist() == [40.0, 60.0, 70.0]
+    assert table.days["n_readings"].tolist() == [2, 1, 1]
     assert table.weather_format == "sub-daily"
+    # by default a day's readings must be 4 or more, one in each quarter of the day
+    short = daytable.load_days(good[0], weather, tz=ADELAIDE)
+    assert len(short.days) == 0 and short.n_weather_days_too_few == 3
 
 
 def test_identical_duplicate_weather_dates_are_merged(tmp_path, good):
@@ -280,20 +287,28 @@ def test_bad_passes_give_one_located_error(tmp_path, good, case, text, line, col
     assert str(err.value).startswith(str(passes))
 
 
-AMBIGUOUS = [
-    ("clocks go back", "2019-04-07 02:30:00", "ambiguous local time"),
-    ("clocks go forward", "2019-10-06 02:30:00", "does not exist"),
-]
-
-
-@pytest.mark.parametrize("case, stamp, fragment", AMBIGUOUS, ids=[a[0] for a in AMBIGUOUS])
-def test_dst_ambiguous_and_missing_local_times_are_errors(tmp_path, good, case, stamp,
-                                                          fragment):
+def test_dst_missing_local_times_are_errors(tmp_path, good):
     passes = write(tmp_path, "p.csv", "timestamp,speed_kmh,squeal\n2019-04-06 12:00:00,30,0\n"
-                   f"{stamp},30,0\n")
-    with pytest.raises(InputError, match=fragment) as err:
+                   "2019-10-06 02:30:00,30,0\n")
+    with pytest.raises(InputError, match="does not exist") as err:
         daytable.load_days(passes, good[1], tz=ADELAIDE)
     assert err.value.line == 3
+
+
+def test_a_repeated_local_hour_is_counted_on_its_certain_date(tmp_path):
+    # 02:30 on 7 April 2019 happens twice in Adelaide: both instants fall on 7 April.
+    passes = write(tmp_path, "p.csv", "timestamp,speed_kmh,squeal\n2019-04-06 12:00:00,30,0\n"
+                   "2019-04-07 02:30:00,30,0\n2019-04-07 02:30:00,31,1\n")
+    weather = write(tmp_path, "w.csv", "date,rh_percent\n2019-04-06,50\n2019-04-07,60\n")
+    table = daytable.load_days(passes, weather, tz=ADELAIDE)
+    assert table.days["n_passes"].tolist() == [1, 2]
+    assert table.n_passes_dst_resolved == 2
+    assert "2 passes at a local time that happens twice" in str(table)
+    # Written in Adelaide time, counted in Perth days: 02:30 ACDT is 00:00 AWST on the 7th,
+    # 02:30 ACST is 01:00 AWST: one date, counted; 00:00-00:59 local in Adelaide would not be.
+    fmt = PassesFormat(tz=ADELAIDE)
+    assert daytable.load_days(passes, weather, tz="Australia/Perth",
+                              reading=ReadOptions(passes_format=fmt)).n_passes_dst_resolved == 2
 
 
 def test_missing_file_is_an_error(tmp_path, good):
@@ -337,13 +352,13 @@ def test_naive_parquet_timestamps_need_a_zone(tmp_path, good):
 
 BAD_WEATHER = [
     ("rh above 100", "date,rh_percent\n2019-01-01,40\n2019-01-02,120\n", 3, "rh_percent",
-     "within 0-100 %, got 120"),
-    ("rh 101", "date,rh_percent\n2019-01-01,40\n2019-01-02,101\n", 3, "rh_percent",
-     "within 0-100 %, got 101"),
-    ("rh -3", "date,rh_percent\n2019-01-01,-3\n", 2, "rh_percent", "within 0-100 %, got -3"),
+     "read as 100 %), got 120"),
+    ("rh 102.5 (above the tolerance)", "date,rh_percent\n2019-01-01,40\n2019-01-02,102.5\n", 3,
+     "rh_percent", "within 0-100 % (up to 102 % read as 100 %), got 102.5"),
+    ("rh -3", "date,rh_percent\n2019-01-01,-3\n", 2, "rh_percent", "read as 100 %), got -3"),
     ("rh below 0", "date,rh_percent\n2019-01-01,-1\n", 2, "rh_percent", "within 0-100"),
-    ("sub-daily rh 101", "timestamp,rh_percent\n2019-01-01T06:00:00+10:30,50\n"
-     "2019-01-01T07:00:00+10:30,101\n", 3, "rh_percent", "within 0-100 %, got 101"),
+    ("sub-daily rh 103", "timestamp,rh_percent\n2019-01-01T06:00:00+10:30,50\n"
+     "2019-01-01T07:00:00+10:30,103\n", 3, "rh_percent", "read as 100 %), got 103"),
     ("sub-daily naive time without zone", "timestamp,rh_percent\n2019-01-01T06:00:00,50\n", 2,
      "timestamp", "no UTC offset"),
     ("date far in the future", "date,rh_percent\n2019-01-01,40\n3019-01-01,40\n", 3, "date",
@@ -540,7 +555,7 @@ def test_summary_without_used_passes_says_so(tmp_path, good):
 def test_lenient_rejects_name_file_line_column_and_reason(tmp_path, good):
     passes = write(tmp_path, "p.csv", PASSES + "2019-01-03T08:00:00+10:30,30,yes,,W5\n"
                    "3019-01-03T08:00:00+10:30,30,0,,W5\n")
-    weather = write(tmp_path, "w.csv", WEATHER + "2019-01-04,101\n")
+    weather = write(tmp_path, "w.csv", WEATHER + "2019-01-04,103\n")
     rejects = tmp_path / "rejects.csv"
     table = daytable.load_days(passes, weather, lenient=True, rejects_path=rejects)
     assert table.n_passes_rejected == 2 and table.n_weather_rows_rejected == 1

@@ -557,12 +557,21 @@ def test_duckdb_aggregates_files_with_a_site_column_itself(net, tmp_path, monkey
                                                                rel=1e-12)
         assert result.sites[s].sd_speed_kmh == pytest.approx(pandas.sites[s].sd_speed_kmh,
                                                              rel=1e-9)
-    # a repeated instant within one site: the reader decides (its duplicate check)
+    # a repeated instant within one site: the reader decides (an exact repeat is kept: two
+    # axles of one train can be equal rows; with an axle_id column it is a duplicate)
     rows = table.take(pa.array([0, *range(table.num_rows)]))
     pq.write_table(rows, folder / "all.parquet")
     result = engines.load_network_days(folder, [net / "weather.csv"], net / "sites.csv",
                                        engine="duckdb", lenient=True)
     assert calls == [folder / "all.parquet"]
+    assert result.totals()["n_passes_rejected"] == 0 and result.accounting_holds()
+    assert result.totals()["n_passes_read"] == table.num_rows + 1
+    calls.clear()
+    pq.write_table(rows.append_column("axle_id", pa.array(range(-1, table.num_rows))).set_column(
+        rows.num_columns, "axle_id", pa.array([0, *range(table.num_rows)])),
+        folder / "all.parquet")
+    result = engines.load_network_days(folder, [net / "weather.csv"], net / "sites.csv",
+                                       engine="duckdb", lenient=True)
     assert result.totals()["n_passes_rejected"] == 1 and result.accounting_holds()
     # a site id with spaces around it: the reader's (which trims it)
     calls.clear()

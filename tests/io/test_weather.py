@@ -79,8 +79,10 @@ def test_half_hourly_standard_time_only_uses_the_zone(tmp_path):
     path.write_text(text)
     with_zone = weather.read_bom_half_hourly(path, tz=ADELAIDE)
     assert as_dict(with_zone.days) == pytest.approx(make_fixtures.expected_aws_daily_means())
-    without = weather.read_bom_half_hourly(path)
+    without = weather.read_bom_half_hourly(path, min_readings=1)
     assert len(without.days) == 3  # standard-time days: the first hour falls on 5 April
+    assert without.days["n_readings"].iloc[0] == 2  # too few for a mean by default:
+    assert weather.read_bom_half_hourly(path).n_days_too_few == 1
 
 
 def test_bom_rh_far_above_100_is_an_error(tmp_path):

@@ -128,7 +128,8 @@ class SiteFit(results.Reported):
 
     FIELDS = (*results.delegated(fitting.FIT_FIELDS, "fit"),
               *results.delegated(SITE_FIELDS, "table"))
-    PARTS = ("synthetic_input", "truth", "target", "holdout", "bins")
+    PARTS = (*daytable.DAY_TABLE_PARTS, "synthetic_input", "truth", "target", "holdout",
+             "bins")
 
     def summary(self) -> results.Summary:
         """The report: coefficients (with the generating values for a simulated campaign),
@@ -239,7 +240,7 @@ def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.MET
                  mu_intercept: float = PAPER_MODEL.mu_intercept,
                  mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                  holdout_from=None, max_speed_kmh: float = MAX_SPEED_KMH,
-                 interval: str = fitting.DEFAULT_INTERVAL) -> SiteAnalysis:
+                 interval: str = fitting.DEFAULT_INTERVAL, reading=None) -> SiteAnalysis:
     """Read a site's passes and weather once and fit eq (16) by each of ``methods``.
 
     Parameters
@@ -248,7 +249,7 @@ def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.MET
         The passes file and the weather file(s), as for ``squeal days``.
     methods : sequence of {"bins", "mle"}
         The fits to make (:func:`squeal.stats.fitting.fit_squeal_model`).
-    tz, lenient, rejects_path, max_speed_kmh
+    tz, lenient, rejects_path, max_speed_kmh, reading
         As :func:`squeal.io.daytable.load_days`.
     bin_width_percent, mu_intercept, mu_slope_per_rh_percent, interval
         As :func:`squeal.stats.fitting.fit_squeal_model`.
@@ -263,7 +264,8 @@ def analyse_site(passes_path, weather_path, methods: Sequence[str] = fitting.MET
     """
     methods = _checked_methods(methods)  # before reading: a typo costs no read
     table = daytable.load_days(passes_path, weather_path, tz=tz, lenient=lenient,
-                               rejects_path=rejects_path, max_speed_kmh=max_speed_kmh)
+                               rejects_path=rejects_path, max_speed_kmh=max_speed_kmh,
+                               reading=reading)
     return fit_day_table(table, str(passes_path), methods, bin_width_percent=bin_width_percent,
                          mu_intercept=mu_intercept,
                          mu_slope_per_rh_percent=mu_slope_per_rh_percent,
@@ -342,14 +344,15 @@ def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: 
                      alpha: float | None = None, beta: float | None = None,
                      mu_intercept: float = PAPER_MODEL.mu_intercept,
                      mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
-                     ) -> SiteSpeedCheck:
+                     reading=None) -> SiteSpeedCheck:
     """Read a site's passes (each with its speed) and weather, and test the complex model's
     speed threshold V*(H) pass by pass (:func:`squeal.stats.speedthreshold.check_speed_threshold`).
 
     ``alpha`` and ``beta`` are given together, or both None: then fitted to the daily counts
     (:func:`squeal.stats.fitting.fit_squeal_model`, ``"mle"``). kappa (eq 15) and sigma_V are taken
     from the passes on days with weather. ``tz``, ``lenient``, ``rejects_path`` and
-    ``max_speed_kmh`` are as for :func:`squeal.io.daytable.load_days` (the same checks).
+    ``max_speed_kmh`` and ``reading`` are as for :func:`squeal.io.daytable.load_days` (the same
+    checks).
     """
     import numpy as np
 
@@ -358,7 +361,7 @@ def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: 
     if (alpha is None) != (beta is None):
         raise SquealError("give both alpha and beta, or neither (fitted)")
     site = daytable.load_site(passes_path, weather_path, tz, lenient, rejects_path,
-                              max_speed_kmh)
+                              max_speed_kmh, reading=reading)
     arrays, days = site.passes, site.table.days
     rh = speedthreshold.rh_of_each_pass(arrays.day, days)
     has = ~np.isnan(rh)

@@ -36,7 +36,8 @@ def check_site_speed(args, alpha=None, beta=None, rejects_path=None):
     return site.check_site_speed(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
                                  rejects_path=rejects_path, max_speed_kmh=args.max_speed_kmh,
                                  alpha=alpha, beta=beta, mu_intercept=args.mu0,
-                                 mu_slope_per_rh_percent=args.mu1)
+                                 mu_slope_per_rh_percent=args.mu1,
+                                 reading=options.reading(args))
 
 
 def run_check_speed(args) -> int:

@@ -37,7 +37,8 @@ def run_compare(args) -> int:
     options.check_site_options(args, [("--rejects", args.rejects)])
     table = daytable.load_days(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
                                rejects_path=args.rejects,
-                               max_speed_kmh=args.max_speed_kmh)
+                               max_speed_kmh=args.max_speed_kmh,
+                               reading=options.reading(args))
     kappa = site.used_passes_kappa(table, str(args.passes))
     comparison = rivals.compare_rivals(table.days, kappa, holdout_from=args.holdout_from,
                                        bin_width_percent=args.bin_width,

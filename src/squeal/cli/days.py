@@ -99,7 +99,8 @@ def run_days(args) -> int:
     table = daytable.load_days(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
                                rejects_path=args.rejects,
                                max_speed_kmh=args.max_speed_kmh,
-                               rail_temperature=rail_temperature)
+                               rail_temperature=rail_temperature,
+                               reading=options.reading(args))
     if table.n_passes_used == 0:
         raise SquealError(f"{args.passes}: no pass falls on a day with weather, so the day "
                           f"table would be empty ({table.n_passes_without_weather} valid passes "

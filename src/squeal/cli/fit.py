@@ -47,7 +47,8 @@ def analyse_site(args, methods, holdout_from=None):
                              lenient=args.lenient, rejects_path=args.rejects,
                              bin_width_percent=args.bin_width, mu_intercept=args.mu0,
                              mu_slope_per_rh_percent=args.mu1, holdout_from=holdout_from,
-                             max_speed_kmh=args.max_speed_kmh, interval=args.interval)
+                             max_speed_kmh=args.max_speed_kmh, interval=args.interval,
+                             reading=options.reading(args))
 
 
 def run_fit(args) -> int:

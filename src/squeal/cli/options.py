@@ -69,11 +69,83 @@ def iso_date(text: str):
         raise argparse.ArgumentTypeError(f"not a date YYYY-MM-DD: {text!r}") from None
 
 
+class _InputPathsAction(argparse.Action):
+    """``--passes PATH...``: the paths as given (:class:`squeal.io.inputs.InputPaths`)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from squeal.io.inputs import InputPaths
+
+        setattr(namespace, self.dest, InputPaths(values))
+
+
+def _format_file(read):
+    def parse(text: str):
+        try:
+            return read(text)
+        except SquealError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+    return parse
+
+
+def passes_format(text: str):
+    from squeal.io.formats import read_passes_format
+
+    return _format_file(read_passes_format)(text)
+
+
+def weather_format(text: str):
+    from squeal.io.formats import read_weather_format
+
+    return _format_file(read_weather_format)(text)
+
+
+def zone(text: str) -> str:
+    from squeal.io.timestamps import check_time_zone
+
+    try:
+        return check_time_zone(text)
+    except SquealError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def add_reader_arguments(p) -> None:
+    """How a site's files are read beyond the plain layouts (:class:`squeal.io.inputs.ReadOptions`;
+    data/README.md)."""
+    p.add_argument("--passes-format", type=passes_format, metavar="FILE.toml",
+                   help="the passes files' own column names, time layout and zone, and how "
+                        "squeal is written (Yes/No values, or a level in dB and a threshold)")
+    p.add_argument("--weather-format", type=weather_format, metavar="FILE.toml",
+                   help="a plain weather table's own column names, time layout and zone")
+    p.add_argument("--weather-tz", type=zone, metavar="ZONE",
+                   help="the zone the weather's times are written in, e.g. +10:00 for a station "
+                        "on standard time all year (default: --tz); the days stay --tz's")
+    p.add_argument("--min-readings", type=positive_int, default=4, metavar="N",
+                   help="fewest sub-daily weather readings of a day for its mean; from 4 on "
+                        "they must also fall in each quarter of the day (default: %(default)s)")
+    p.add_argument("--drop-repeats", action="store_true",
+                   help="drop pass rows that repeat an earlier row exactly (kept by default: "
+                        "two axles of one train in one second at one speed look alike)")
+
+
+def reading(args):
+    """The :class:`squeal.io.inputs.ReadOptions` of a run's options."""
+    from squeal.io.inputs import ReadOptions
+
+    return ReadOptions(passes_format=getattr(args, "passes_format", None),
+                       weather_format=getattr(args, "weather_format", None),
+                       weather_tz=getattr(args, "weather_tz", None),
+                       min_readings=getattr(args, "min_readings", 4),
+                       drop_repeats=getattr(args, "drop_repeats", False))
+
+
 def add_site_input_arguments(p) -> None:
     """The input options shared by ``squeal days`` and ``squeal fit`` (both read through
     :func:`squeal.io.daytable.load_days`, so their checks and errors are the same)."""
-    p.add_argument("--passes", required=True, metavar="PATH",
-                   help="axle passes, CSV or Parquet (timestamp, speed_kmh, squeal)")
+    p.add_argument("--passes", required=True, metavar="PATH", nargs="+",
+                   action=_InputPathsAction,
+                   help="axle passes, CSV or Parquet (timestamp, speed_kmh, squeal): files, "
+                        "folders of them or patterns such as 'exports/*.csv', read as one site "
+                        "in order")
     p.add_argument("--weather", required=True, nargs="+", metavar="PATH",
                    help="weather file(s): daily, sub-daily, or BoM formats (detected)")
     p.add_argument("--tz", metavar="ZONE",
@@ -85,6 +157,7 @@ def add_site_input_arguments(p) -> None:
     p.add_argument("--max-speed-kmh", type=positive_float, default=250.0, metavar="KMH",
                    help="ceiling of a plausible axle-pass speed [km/h]: faster rows are bad "
                         "rows (default: %(default)s)")
+    add_reader_arguments(p)
     add_network_arguments(p)
 
 
@@ -184,8 +257,16 @@ def check_site_outputs(args, outputs, extra_inputs=()) -> None:
     from pathlib import Path
 
     from squeal.io import safeio
+    from squeal.io.inputs import expand_paths, specs_of
 
-    inputs = ([("--passes", args.passes)] + [("--weather", w) for w in args.weather]
+    try:
+        passes = expand_paths(args.passes)
+    except SquealError:
+        passes = [Path(p) for p in specs_of(args.passes)]  # the reader says what is wrong
+    inputs = ([("--passes", p) for p in passes] + [("--weather", w) for w in args.weather]
+              + [(f"--{k.replace('_', '-')}", f.path) for k in ("passes_format",
+                                                                 "weather_format")
+                 if (f := getattr(args, k, None)) is not None]
               + list(extra_inputs))
     for _, p in list(inputs):
         truth = Path(p).resolve().parent / "truth.json"
@@ -240,8 +321,12 @@ def check_site_options(args, outputs) -> None:
 def network_mode(args) -> bool:
     from pathlib import Path
 
+    from squeal.io.inputs import specs_of
+
+    specs = specs_of(args.passes)
+    folder = len(specs) == 1 and Path(specs[0]).is_dir()
     return (args.by == "site" or args.engine in ("duckdb", "dask") or args.sites is not None
-            or Path(args.passes).is_dir())
+            or (folder and any(Path(specs[0]).glob("site=*"))))
 
 
 def refuse_network_mode(args) -> None:

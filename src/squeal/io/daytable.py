@@ -16,7 +16,7 @@ exit status 2. With ``lenient=True`` bad rows are set aside with their reasons (
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +24,9 @@ import pandas as pd
 
 from squeal.errors import SquealError
 from squeal.io import manifest, safeio
-from squeal.io.passes import MAX_SPEED_KMH, validated_passes
-from squeal.io.tables import EPOCH, empty_rejects
+from squeal.io.inputs import ReadOptions, expand_paths
+from squeal.io.passes import MAX_SPEED_KMH, check_time_zone, validated_passes
+from squeal.io.tables import EPOCH, empty_rejects, reason_counts
 from squeal.io.weather import read_weather
 from squeal.results import Field, Reported, Summary, field_table, field_values
 
@@ -52,7 +53,19 @@ class DayTable(Reported):
     n_passes_rejected : int
         Rows rejected by validation (lenient mode; 0 in strict mode).
     n_passes_duplicate : int
-        Of those, rows equal in every field to an earlier row (their own reason).
+        Of those, rows equal in every field to an earlier row of the same axle (an
+        ``axle_id`` column; their own reason).
+    n_passes_repeated : int
+        Valid rows equal in every field to an earlier row of their file, kept (two axles of
+        one train in one second at one speed).
+    n_passes_repeats_dropped : int
+        Rows equal in every field to an earlier row, dropped on request (``--drop-repeats``;
+        counted among the rejected).
+    n_passes_dst_resolved : int
+        Valid passes at a local time that happens twice (clocks go back) on one local date,
+        counted on that date.
+    passes_files : dict
+        Rows read from each passes file, in the order read.
     n_passes_without_weather : int
         Valid passes on days that have no weather.
     n_days_without_weather : int
@@ -76,6 +89,12 @@ class DayTable(Reported):
         The time zone that defined the local days (None: the date written in each timestamp).
     weather_notes : tuple of str
         The weather reader's lines for the account (e.g. the rail-temperature assumption).
+    n_weather_repeats_merged : int
+        Sub-daily readings repeating another reading of the same instant exactly, merged.
+    n_weather_clipped : int
+        Readings above 100 % (up to the tolerance) read as 100 %.
+    n_weather_days_too_few : int
+        Days with sub-daily readings too few, or not spread over the day, for a daily mean.
     """
 
     days: pd.DataFrame
@@ -96,6 +115,19 @@ class DayTable(Reported):
     n_weather_rows_rejected: int = 0
     tz: str | None = None
     weather_notes: tuple[str, ...] = ()
+    n_passes_repeated: int = 0
+    n_passes_repeats_dropped: int = 0
+    n_passes_dst_resolved: int = 0
+    passes_files: dict = field(default_factory=dict)
+    n_weather_repeats_merged: int = 0
+    n_weather_clipped: int = 0
+    n_weather_days_too_few: int = 0
+
+    @property
+    def rejected_by_reason(self) -> dict:
+        """Rejected rows (passes and weather) counted by reason, the most frequent first
+        (:func:`squeal.io.tables.reason_counts`)."""
+        return reason_counts(self.rejects)
 
     def accounting_holds(self) -> bool:
         """True when read = used + rejected + without weather."""
@@ -104,13 +136,34 @@ class DayTable(Reported):
 
     def as_dict(self) -> dict:
         """The account of the rows and the speed statistics (:data:`DAY_TABLE_FIELDS`), plain
-        values (None where undefined)."""
-        return field_values(self, DAY_TABLE_FIELDS)
+        values (None where undefined), then the rows read per passes file and the rejected
+        rows by reason (:data:`DAY_TABLE_PARTS`)."""
+        return {**field_values(self, DAY_TABLE_FIELDS),
+                "passes_files": dict(self.passes_files),
+                "rejected_by_reason": self.rejected_by_reason}
 
     def summary(self) -> Summary:
         """The account of every row read and the speed statistics, for a person
         (:class:`squeal.results.Summary`: text, HTML, ``to_frame()``)."""
         notes = list(self.weather_notes)
+        if len(self.passes_files) > 1:
+            shown = "; ".join(f"{k}: {v:,d}" for k, v in list(self.passes_files.items())[:12])
+            more = f"; {len(self.passes_files) - 12} more files" if len(
+                self.passes_files) > 12 else ""
+            notes.append(f"passes read per file, in order: {shown}{more}")
+        reasons = self.rejected_by_reason
+        if reasons:
+            top = list(reasons.items())
+            shown = "; ".join(f"{k}: {v:,d}" for k, v in top[:5])
+            more = f"; {len(top) - 5} more reasons" if len(top) > 5 else ""
+            notes.append(f"rejected by reason: {shown}{more}")
+        if self.n_passes_repeated:
+            notes.append(f"{self.n_passes_repeated:,d} rows repeat an earlier row exactly: kept "
+                         "(two axles of one train in one second at one speed look alike; "
+                         "--drop-repeats drops them)")
+        if self.n_passes_dst_resolved:
+            notes.append(f"{self.n_passes_dst_resolved:,d} passes at a local time that happens "
+                         "twice (clocks go back) counted on their date, the same for both")
         if self.n_days_without_weather:
             shown = ", ".join(f"{d:%Y-%m-%d}" for d in self.days_without_weather["date"][:5])
             more = " ..." if self.n_days_without_weather > 5 else ""
@@ -128,12 +181,18 @@ DAY_TABLE_FIELDS = (
           get=lambda t: len(t.days)),
     Field("n_passes_rejected", "  rejected", ",d"),
     Field("n_passes_duplicate", "    of them duplicate rows", ",d"),
+    Field("n_passes_repeats_dropped", "    of them exact repeats dropped", ",d"),
+    Field("n_passes_repeated", "  exact repeats kept (in used and without weather)", ",d"),
+    Field("n_passes_dst_resolved", "  repeated-hour local times on their date", ",d"),
     Field("n_passes_without_weather", "  on days without weather", ",d"),
     Field("n_days_without_weather", "    days without weather", ",d"),
     Field("weather_format", "weather format"),
     Field("n_weather_rows_read", "weather rows read", ",d"),
     Field("n_weather_rows_unused", "  without a reading", ",d"),
     Field("n_weather_rows_rejected", "  rejected", ",d"),
+    Field("n_weather_repeats_merged", "  exact repeats merged", ",d"),
+    Field("n_weather_clipped", "  above 100 % read as 100 %", ",d"),
+    Field("n_weather_days_too_few", "days with too few readings for a mean", ",d"),
     Field("n_weather_days", "days with a daily mean RH", ",d"),
     Field("tz", "days are local calendar days in",
           empty="(no --tz) the date written in each timestamp"),
@@ -143,7 +202,10 @@ DAY_TABLE_FIELDS = (
           empty="undefined (fewer than 2 used passes)",
           get=lambda t: t.sd_speed_kmh if t.n_passes_used > 1 else None),
 )
+#: The keys of a per-day table's account that are not single values.
+DAY_TABLE_PARTS = ("passes_files", "rejected_by_reason")
 DayTable.FIELDS = DAY_TABLE_FIELDS
+DayTable.PARTS = DAY_TABLE_PARTS
 
 
 def daily_counts(day: np.ndarray, squeal: np.ndarray, speed_kmh: np.ndarray) -> pd.DataFrame:
@@ -208,7 +270,8 @@ def join_weather(counts: pd.DataFrame, weather_days: pd.DataFrame) -> JoinedDays
         One row per local day with passes: ``date`` (datetime64) and ``n_passes``, and any other
         per-day columns (kept).
     weather_days : pandas.DataFrame
-        ``date`` and ``rh_percent`` [%], one row per local day.
+        ``date`` and ``rh_percent`` [%], one row per local day (and ``n_readings``, kept,
+        for sub-daily weather).
 
     Returns
     -------
@@ -225,6 +288,9 @@ def join_weather(counts: pd.DataFrame, weather_days: pd.DataFrame) -> JoinedDays
     matched = pd.Index(counts["date"]).isin(rh.index)
     days = counts[matched].copy()
     days["rh_percent"] = rh.reindex(days["date"]).to_numpy(float)
+    if "n_readings" in weather_days.columns:
+        days["n_readings"] = weather_days.set_index("date")["n_readings"].reindex(
+            days["date"]).to_numpy().astype(np.int64)
     missing = counts.loc[~matched, ["date", "n_passes"]].reset_index(drop=True)
     return JoinedDays(days=days.reset_index(drop=True), missing=missing,
                       matched=np.asarray(matched, dtype=bool))
@@ -243,11 +309,11 @@ def _on_days(day: np.ndarray, dates: np.ndarray) -> np.ndarray:
 
 def load_days(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
               rejects_path=None, max_speed_kmh: float = MAX_SPEED_KMH,
-              rail_temperature=None) -> DayTable:
+              rail_temperature=None, reading: ReadOptions | None = None) -> DayTable:
     """Read, validate and aggregate a field campaign into the per-day table (the ``table`` of
     :func:`load_site`, with the same parameters)."""
     return load_site(passes_path, weather_path, tz, lenient, rejects_path, max_speed_kmh,
-                     rail_temperature).table
+                     rail_temperature, reading).table
 
 
 @dataclass(frozen=True)
@@ -267,7 +333,7 @@ class SiteData:
 
 def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
               rejects_path=None, max_speed_kmh: float = MAX_SPEED_KMH,
-              rail_temperature=None) -> SiteData:
+              rail_temperature=None, reading: ReadOptions | None = None) -> SiteData:
     """Read, validate and aggregate a field campaign into the per-day table, keeping the passes.
 
     The one read path of a site: the manifest check (:func:`squeal.io.manifest.verify_inputs`),
@@ -275,12 +341,15 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
 
     Parameters
     ----------
-    passes_path : str or Path
-        Passes file, CSV or Parquet (schema in the module docstring).
+    passes_path : str, Path or sequence of them
+        Passes file(s), CSV or Parquet (schema in the module docstring): files, folders of
+        files or shell-style patterns, read as one site in order
+        (:func:`squeal.io.inputs.expand_paths`).
     weather_path : str, Path or sequence of them
         Weather file(s): daily, sub-daily, or BoM formats (detected).
     tz : str, optional
-        IANA time zone of the site (e.g. ``"Australia/Adelaide"``): defines the local day.
+        Time zone of the site (an IANA name such as ``"Australia/Adelaide"`` or a fixed offset
+        such as ``"+10:00"``): defines the local day.
     lenient : bool
         Set bad rows aside instead of stopping at the first one.
     rejects_path : str or Path, optional
@@ -290,6 +359,9 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
     rail_temperature : squeal.physics.railtemperature.RailTemperatureAssumption, optional
         Use the RH at the rail surface, with the rail's temperature from this assumption
         (BoM half-hourly weather only; :func:`squeal.io.weather.read_bom_half_hourly`).
+    reading : squeal.io.inputs.ReadOptions, optional
+        Format files, the weather's own zone, the fewest readings of a day, dropping exact
+        repeats.
 
     Returns
     -------
@@ -297,15 +369,18 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
     """
     weather_paths = ([weather_path] if isinstance(weather_path, (str, Path))
                      else list(weather_path))
-    expected_rows = manifest.verify_inputs(passes_path, weather_paths)
-    passes = validated_passes(passes_path, tz, lenient, max_speed_kmh=max_speed_kmh)
-    if expected_rows is not None and expected_rows != passes.n_read:
-        raise SquealError(f"{passes_path}: {passes.n_read} rows read but its campaign manifest "
-                          f"lists {expected_rows}")
-    weather = read_weather(weather_paths, tz, lenient, rail_temperature=rail_temperature)
+    reading = reading or ReadOptions()
+    passes_files = expand_paths(passes_path)
+    manifest.verify_inputs(passes_files, weather_paths)  # one campaign; each reader checks too
+    passes = validated_passes(passes_files, tz, lenient, max_speed_kmh=max_speed_kmh,
+                              fmt=reading.passes_format, drop_repeats=reading.drop_repeats)
+    weather = read_weather(weather_paths, tz, lenient, rail_temperature=rail_temperature,
+                           fmt=reading.weather_format, text_tz=reading.weather_tz,
+                           min_readings=reading.min_readings)
     joined = join_weather(daily_counts(passes.day, passes.squeal, passes.speed_kmh),
                           weather.days)
     used, missing = joined.days, joined.missing
+    columns = list(DAY_COLUMNS) + (["n_readings"] if "n_readings" in used.columns else [])
     n_used = int(used["n_passes"].sum())
     on_used = _on_days(passes.day, used["date"].to_numpy())
     speeds = passes.speed_kmh[on_used]
@@ -315,7 +390,7 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
     if len(weather.rejects):
         rejects = pd.concat([rejects, weather.rejects], ignore_index=True)
     table = DayTable(
-        days=used[list(DAY_COLUMNS)].reset_index(drop=True),
+        days=used[columns].reset_index(drop=True),
         mean_speed_kmh=mean,
         sd_speed_kmh=sd,
         n_passes_read=int(passes.n_read),
@@ -331,8 +406,15 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
         n_weather_rows_read=int(weather.n_rows_read),
         n_weather_rows_unused=int(weather.n_rows_unused),
         n_weather_rows_rejected=len(weather.rejects),
-        tz=tz,
+        tz=check_time_zone(tz),
         weather_notes=tuple(weather.notes),
+        n_passes_repeated=int(passes.n_repeated),
+        n_passes_repeats_dropped=int(passes.n_repeats_dropped),
+        n_passes_dst_resolved=int(passes.n_resolved),
+        passes_files={f.file: f.n_read for f in passes.files},
+        n_weather_repeats_merged=int(weather.n_repeats_merged),
+        n_weather_clipped=int(weather.n_clipped),
+        n_weather_days_too_few=int(weather.n_days_too_few),
     )
     if rejects_path is not None:
         write_rejects(rejects, rejects_path)

@@ -202,7 +202,7 @@ def verify_network(passes_dir, files: list[PassesFile], other_inputs=()) -> None
     from squeal.io import manifest
 
     root = Path(passes_dir).resolve().parent
-    truth = manifest.truth_beside(root / manifest.TRUTH_NAME)
+    truth = manifest.read_truth_beside(root / manifest.TRUTH_NAME)
     if truth is None or truth.get("generator") != NETWORK_GENERATOR:
         return
     listed = truth.get("manifest", {}).get("files")

@@ -19,6 +19,8 @@ from __future__ import annotations
 import codecs
 import csv
 import io
+import os
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -234,6 +236,29 @@ def _locate_undecodable_line(path: Path) -> int | None:
     return None
 
 
+def column_names(path, what: str) -> list[str]:
+    """The column names of a CSV header (whitespace stripped) or a Parquet schema."""
+    path = Path(path)
+    head = sniff(path, what)
+    if is_parquet(head):
+        try:
+            return list(pq.read_schema(arrow_file(path)).names)
+        except (pa.ArrowException, OSError) as err:
+            raise InputError(path, f"cannot read Parquet file: {err}") from None
+    return header_fields(path, head)
+
+
+def arrow_file(path: Path):
+    """``path`` as pyarrow opens it: the path text, or an open file where the name is not
+    UTF-8 (a latin-1 name read by Python as surrogates, which pyarrow cannot encode)."""
+    text = str(path)
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return pa.OSFile(os.fsencode(path))
+    return text
+
+
 #: Bytes per block of Arrow's CSV reader (one block per parse task).
 _CSV_BLOCK_BYTES = 1 << 24
 
@@ -248,7 +273,7 @@ def open_table(path, required: Sequence[str], what: str, lenient: bool,
     head = sniff(path, what)
     if is_parquet(head):
         try:
-            schema = pq.read_schema(path)
+            schema = pq.read_schema(arrow_file(path))
             names = list(schema.names)
             repeated = sorted({n for n in names if names.count(n) > 1})
             if repeated:
@@ -257,7 +282,7 @@ def open_table(path, required: Sequence[str], what: str, lenient: bool,
             _require(path, names, required)
             wanted = names if parquet_columns is None else [
                 c for c in names if c in parquet_columns]
-            table = pq.read_table(path, columns=wanted)
+            table = pq.read_table(arrow_file(path), columns=wanted)
         except InputError:
             raise
         except (pa.ArrowException, OSError) as err:
@@ -286,7 +311,7 @@ def open_table(path, required: Sequence[str], what: str, lenient: bool,
     kept = names if parquet_columns is None else [c for c in names if c in parquet_columns]
     try:
         table = pacsv.read_csv(
-            path,
+            arrow_file(path),
             read_options=pacsv.ReadOptions(block_size=_CSV_BLOCK_BYTES,
                                           use_threads=use_threads),
             parse_options=pacsv.ParseOptions(invalid_row_handler=on_invalid_row,
@@ -531,3 +556,46 @@ def check_daily_duplicates(path, days: pd.DataFrame, lenient: bool,
                                 "conflicting duplicate date", f"{r['date']:%Y-%m-%d}"))
         days = days[~days["date"].isin(conflicting)]
     return days.drop_duplicates("date", keep="first").reset_index(drop=True)
+
+
+_KINDS = (  # reason pattern -> its kind, where the reason holds a value of its own
+    (re.compile(r"is outside the years (\S+)"), r"outside the years \1"),
+    (re.compile(r"^expected \d+ (?:comma-separated )?fields"), "wrong number of fields"),
+    (re.compile(r"is above the ceiling"), "above the ceiling (--max-speed-kmh)"),
+    (re.compile(r"^duplicate row"), "duplicate row (the same axle)"),
+    (re.compile(r"^exact repeat"), "exact repeat dropped (--drop-repeats)"),
+    (re.compile(r"^ambiguous local time"), "ambiguous local time on two dates"),
+    (re.compile(r"does not exist in"), "local time does not exist (clocks go forward)"),
+    (re.compile(r"^a second site"), "a second site"),
+)
+
+
+def reason_kind(column, reason: str) -> str:
+    """The kind of a reject's reason, without the row's own value, prefixed by its column:
+    ``speed_kmh must be > 0`` for ``speed_kmh must be > 0, got -3.5``."""
+    reason = str(reason)
+    for pattern, kind in _KINDS:
+        m = pattern.search(reason)
+        if m:
+            text = m.expand(kind)
+            break
+    else:
+        text = re.sub(r"'[^']*'", "", reason)
+        text = re.sub(r"\s*\([^)]*\)", "", text)
+        text = re.split(r":|,? got\b", text)[0]
+        text = " ".join(text.split())
+    if column is not None and not pd.isna(column) and not text.startswith(str(column)):
+        text = f"{column}: {text}"
+    return text
+
+
+def reason_counts(rejects: pd.DataFrame) -> dict:
+    """Rejected rows counted by the kind of their reason (:func:`reason_kind`), the most
+    frequent first (ties by kind)."""
+    if rejects is None or not len(rejects):
+        return {}
+    kinds = [reason_kind(c, r) for c, r in zip(rejects["column"], rejects["reason"],
+                                               strict=True)]
+    counts = pd.Series(kinds).value_counts()
+    order = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))
+    return {k: int(v) for k, v in order}

@@ -14,7 +14,7 @@ import pyarrow.parquet as pq
 
 from squeal.errors import InputError, SquealError
 from squeal.io import network as nw
-from squeal.io import passes, tables
+from squeal.io import passes, repeated, tables
 from squeal.io.engines.aggregates import FileAggregate, empty_groups, groups_of_passes
 
 
@@ -73,7 +73,9 @@ def aggregate_file_by_site_column(path, zone_of, lenient: bool, keep_error: bool
             squeal, squeal_checks = passes.squeal_column(tables.as_array(table["squeal"]))
         except tables.ColumnError as err:
             raise InputError(source.path, err.message, column=err.column) from None
-        duplicate = passes.duplicate_rows(source, instant_ns, speed, squeal)
+        _, duplicate = repeated.repeated_rows(source, instant_ns, speed, squeal,
+                                              identity="axle_id" in source.columns,
+                                              identity_columns=["axle_id"])
         good = tables.apply_checks(source, checks + speed_checks + squeal_checks + [duplicate],
                                    lenient)
     except SquealError as err:
