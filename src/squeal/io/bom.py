@@ -349,7 +349,8 @@ def read_bom_half_hourly(path, tz: str | None = None, lenient: bool = False,
     rows = np.flatnonzero(keep)
     readings = Readings(day=np.floor_divide(wall[rows], 86_400.0).astype(np.int64),
                         instant=instant[rows], hour=clock_hour[rows], rh=rh[rows],
-                        line=source.locations(rows), when=[shown[j][:40] for j in rows],
+                        line=source.locations(rows), when=[
+                            f"{t.astype('datetime64[m]')}".replace("T", " ") for t in time[rows]],
                         comparable=comparable[rows])
     days, n_merged, too_few = sub_daily_means(path, readings, lenient, min_readings,
                                               source.rejects, column=AWS_RH)
