@@ -395,7 +395,7 @@ def test_file_names_that_are_not_utf8_are_read(tmp_path, run, which):
     write(tmp_path, "w.csv", WEATHER)
     if which == "passes csv":
         passes = f"{LATIN1}.csv"
-        (tmp_path / passes).write_text(PASSES)
+        (tmp_path / passes).write_text(PASSES + "2019-03-02T10:00:00+10:00,x,0\n")
     elif which == "passes parquet":
         passes = f"{LATIN1}.parquet"
         with open(os.fsencode(tmp_path) + b"/caf\xe9.parquet", "wb") as f:
@@ -408,6 +408,8 @@ def test_file_names_that_are_not_utf8_are_read(tmp_path, run, which):
                            "--rejects", "r.csv")
     assert status == 0, err
     assert out.splitlines()[1].startswith("2019-03-01,")
+    if which == "passes csv":
+        assert "caf\\xe9.csv,5,speed_kmh" in (tmp_path / "r.csv").read_text(encoding="utf-8")
 
 
 def test_file_names_that_are_not_utf8_under_the_c_locale(tmp_path):

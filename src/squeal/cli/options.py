@@ -78,25 +78,26 @@ class _InputPathsAction(argparse.Action):
         setattr(namespace, self.dest, InputPaths(values))
 
 
-def _format_file(read):
-    def parse(text: str):
-        try:
-            return read(text)
-        except SquealError as err:
-            raise argparse.ArgumentTypeError(str(err)) from None
-    return parse
+def _format_file(read, text: str) -> str:
+    """``text``, the path of a format file that ``read`` accepts (checked as the options are
+    parsed; the value stays a path, a plain value like every other option's)."""
+    try:
+        read(text)
+    except SquealError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text
 
 
-def passes_format(text: str):
+def passes_format(text: str) -> str:
     from squeal.io.formats import read_passes_format
 
-    return _format_file(read_passes_format)(text)
+    return _format_file(read_passes_format, text)
 
 
-def weather_format(text: str):
+def weather_format(text: str) -> str:
     from squeal.io.formats import read_weather_format
 
-    return _format_file(read_weather_format)(text)
+    return _format_file(read_weather_format, text)
 
 
 def zone(text: str) -> str:
@@ -127,15 +128,24 @@ def add_reader_arguments(p) -> None:
                         "two axles of one train in one second at one speed look alike)")
 
 
+def refuse_reader_options_in_network(args) -> None:
+    """Format files, --weather-tz, --min-readings and --drop-repeats read one site's files:
+    a network run (--by site, an engine, --sites, a folder of site=<id> folders) refuses them
+    rather than ignore them."""
+    given = [f"--{k.replace('_', '-')}" for k, default in (
+        ("passes_format", None), ("weather_format", None), ("weather_tz", None),
+        ("min_readings", 4), ("drop_repeats", False)) if getattr(args, k, default) != default]
+    if given:
+        raise SquealError(f"{args.command}: {given[0]} reads one site's files; it does not "
+                          "combine with --by site, --engine duckdb/dask, --sites or a folder "
+                          "of site=<id> folders")
+
+
 def reading(args):
     """The :class:`squeal.io.inputs.ReadOptions` of a run's options."""
-    from squeal.io.inputs import ReadOptions
+    from squeal.io.inputs import read_options
 
-    return ReadOptions(passes_format=getattr(args, "passes_format", None),
-                       weather_format=getattr(args, "weather_format", None),
-                       weather_tz=getattr(args, "weather_tz", None),
-                       min_readings=getattr(args, "min_readings", 4),
-                       drop_repeats=getattr(args, "drop_repeats", False))
+    return read_options(vars(args))
 
 
 def add_site_input_arguments(p) -> None:
@@ -264,8 +274,7 @@ def check_site_outputs(args, outputs, extra_inputs=()) -> None:
     except SquealError:
         passes = [Path(p) for p in specs_of(args.passes)]  # the reader says what is wrong
     inputs = ([("--passes", p) for p in passes] + [("--weather", w) for w in args.weather]
-              + [(f"--{k.replace('_', '-')}", f.path) for k in ("passes_format",
-                                                                 "weather_format")
+              + [(f"--{k.replace('_', '-')}", f) for k in ("passes_format", "weather_format")
                  if (f := getattr(args, k, None)) is not None]
               + list(extra_inputs))
     for _, p in list(inputs):

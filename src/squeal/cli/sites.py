@@ -30,6 +30,7 @@ def check_network_options(args, outputs) -> None:
     the outputs against every input and outside the passes and weather folders, the Dask
     options."""
     options.check_lenient(args)
+    options.refuse_reader_options_in_network(args)
     if args.sites:
         outputs_inputs = [("--sites", args.sites)]
     else:

@@ -26,7 +26,7 @@ from squeal.errors import SquealError
 from squeal.io import manifest, safeio
 from squeal.io.inputs import ReadOptions, expand_paths
 from squeal.io.passes import MAX_SPEED_KMH, check_time_zone, validated_passes
-from squeal.io.tables import EPOCH, empty_rejects, reason_counts
+from squeal.io.tables import EPOCH, empty_rejects, reason_counts, shown_path
 from squeal.io.weather import read_weather
 from squeal.results import Field, Reported, Summary, field_table, field_values
 
@@ -425,10 +425,14 @@ def write_rejects(rejects: pd.DataFrame, path) -> None:
     """Write rejected rows as CSV: ``file,line,column,reason,value`` (line = row for Parquet).
 
     Atomic (:func:`squeal.io.safeio.atomic_output`): an earlier file at ``path`` is replaced only by
-    a complete new one.
+    a complete new one. File names that are not UTF-8 are written as :func:`shown_path` shows
+    them.
     """
+    rejects = rejects.copy()
+    rejects["file"] = [shown_path(f) for f in rejects["file"]]
     with safeio.atomic_output(path, create_parents=True) as f:
         rejects.to_csv(f, index=False, lineterminator="\n")
+
 
 
 def write_days(days: pd.DataFrame, path_or_buffer) -> None:

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from squeal.errors import InputError
-from squeal.io.tables import EPOCH, Check, empty_rejects
+from squeal.io.tables import EPOCH, Check, empty_rejects, shown_path
 
 #: Readings up to this much above 100 % are read as 100 % (an assumption: sensor tolerance near
 #: saturation); larger is an error.
@@ -143,7 +143,7 @@ def sub_daily_means(path, readings: Readings, lenient: bool, min_readings: int,
                         f"({r.rh[i]:g} on line {int(r.line[i])}, {r.rh[j]:g} here)"),
                         line=int(r.line[j]), column=column)
                 for i in bad["i"].tolist():
-                    rejects.append((str(path), int(r.line[i]), column,
+                    rejects.append((shown_path(path), int(r.line[i]), column,
                                     "conflicting readings at one instant", str(r.when[i])))
                 keep[bad["i"].to_numpy()] = False
     day, rh, hour = r.day[keep], r.rh[keep], r.hour[keep]

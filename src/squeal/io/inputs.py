@@ -112,3 +112,18 @@ class ReadOptions:
     weather_tz: str | None = None
     min_readings: int = DEFAULT_MIN_READINGS
     drop_repeats: bool = False
+
+
+def read_options(options: dict) -> ReadOptions:
+    """The :class:`ReadOptions` of a command's options (``passes_format`` and
+    ``weather_format`` as paths of format files, read here; ``weather_tz``, ``min_readings``,
+    ``drop_repeats``); absent keys take the defaults."""
+    from squeal.io.formats import read_passes_format, read_weather_format
+
+    passes, weather = options.get("passes_format"), options.get("weather_format")
+    return ReadOptions(
+        passes_format=None if passes is None else read_passes_format(passes),
+        weather_format=None if weather is None else read_weather_format(weather),
+        weather_tz=options.get("weather_tz"),
+        min_readings=int(options.get("min_readings") or DEFAULT_MIN_READINGS),
+        drop_repeats=bool(options.get("drop_repeats")))

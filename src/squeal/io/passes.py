@@ -57,6 +57,7 @@ from squeal.io.tables import (
     null_mask,
     numeric_column,
     open_table,
+    shown_path,
     text_at,
     trimmed_text,
 )
@@ -289,7 +290,7 @@ def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
             firsts = source.locations(repeat.first_of[rows])
             for loc, first in zip(source.locations(rows).tolist(), firsts.tolist(),
                                   strict=True):
-                source.rejects.append((str(path), int(loc), None,
+                source.rejects.append((shown_path(path), int(loc), None,
                                        f"exact repeat of {unit} {first}: dropped "
                                        "(--drop-repeats)", ""))
             good = good & ~dropped
@@ -300,7 +301,7 @@ def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
                       n_read=n_read, rejects=source.rejects, source=source,
                       n_duplicate=n_duplicate, n_repeated=n_repeated,
                       n_repeats_dropped=n_dropped, n_resolved=resolved,
-                      files=[FileAccount(str(path), n_read, int(n_read - good.sum()))],
+                      files=[FileAccount(shown_path(path), n_read, int(n_read - good.sum()))],
                       sources=[source]), info["ns"]
 
 

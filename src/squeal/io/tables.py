@@ -236,6 +236,17 @@ def _locate_undecodable_line(path: Path) -> int | None:
     return None
 
 
+def shown_path(path) -> str:
+    """A file name as text that can be written anywhere: bytes of a name that are not UTF-8
+    (a latin-1 name, held by Python as surrogates) as ``\\xe9`` escapes."""
+    text = str(path)
+    try:
+        text.encode("utf-8")
+        return text
+    except UnicodeEncodeError:
+        return text.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
 def column_names(path, what: str) -> list[str]:
     """The column names of a CSV header (whitespace stripped) or a Parquet schema."""
     path = Path(path)
@@ -340,7 +351,7 @@ def open_table(path, required: Sequence[str], what: str, lenient: bool,
                 path, f"expected {len(names)} comma-separated fields, got {width}", line=line)
         else:
             for line, width in wrong:
-                source.rejects.append((str(path), line, None,
+                source.rejects.append((shown_path(path), line, None,
                                        f"expected {len(names)} fields, got {width}", ""))
         source.skipped_lines = {line for line, _ in wrong}
         if table.num_rows == 0:
@@ -490,7 +501,7 @@ def apply_checks(source: Source, checks: list[Check], lenient: bool) -> np.ndarr
     where = source.locations(bad_rows)
     for row, loc in zip(bad_rows.tolist(), where.tolist(), strict=True):
         check = checks[first_bad[row]]
-        source.rejects.append((str(source.path), int(loc), check.column, check.reason(row),
+        source.rejects.append((shown_path(source.path), int(loc), check.column, check.reason(row),
                                check.value(row)))
     good = np.ones(n, dtype=bool)
     good[bad_rows] = False
@@ -552,7 +563,7 @@ def check_daily_duplicates(path, days: pd.DataFrame, lenient: bool,
         if rejects is not None:
             for index, r in clash.iterrows():
                 line = None if pd.isna(r["line"]) else int(r["line"])
-                rejects.append((str(files.loc[index]), line, "date",
+                rejects.append((shown_path(files.loc[index]), line, "date",
                                 "conflicting duplicate date", f"{r['date']:%Y-%m-%d}"))
         days = days[~days["date"].isin(conflicting)]
     return days.drop_duplicates("date", keep="first").reset_index(drop=True)
