@@ -19,7 +19,7 @@ from squeal.io import daytable
 from squeal.io.formats import read_passes_format, read_weather_format
 from squeal.io.inputs import ReadOptions
 
-SCRIPT = Path(__file__).resolve().parents[1] / "data" / "examples" / "make_vendor_example.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "data" / "examples" / "make_vendor_example.py"
 
 
 def _generator():
