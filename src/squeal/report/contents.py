@@ -165,6 +165,14 @@ def complete_site(section: SiteSection, args, network: bool) -> SiteSection:
 
 # -- tables ---------------------------------------------------------------------------------
 
+#: How the files were read, when the run says (``squeal.cli.options.add_reader_arguments``).
+READER_OPTIONS = (("passes_format", "passes format file"),
+                  ("weather_format", "weather format file"),
+                  ("weather_tz", "weather's own zone (--weather-tz)"),
+                  ("min_readings", "fewest readings of a day (--min-readings)"),
+                  ("drop_repeats", "exact repeats dropped (--drop-repeats)"))
+
+
 def options_table(args) -> results.Table:
     """The inputs and the options the report was made with."""
     shown = {
@@ -178,6 +186,10 @@ def options_table(args) -> results.Table:
         "first held-out day": (f"{args.holdout_from:%Y-%m-%d}" if args.holdout_from is not None
                                else "(default: after the first two thirds of the days)"),
     }
+    for dest, label in READER_OPTIONS:
+        value = getattr(args, dest, None)
+        if value not in (None, False):
+            shown[label] = "yes" if value is True else value
     if is_network(args):
         shown["sites (--by site)"] = "one section per site" if args.by else "one"
         shown["engine"] = args.engine
@@ -188,16 +200,16 @@ def options_table(args) -> results.Table:
 
 
 def rejects_table(table) -> results.Table | None:
-    """Rejected rows (passes and weather) counted by file, column and reason, most first;
-    None when no row was rejected."""
-    rejects = table.rejects
-    if rejects is None or len(rejects) == 0:
+    """Rejected rows (passes and weather) counted by the kind of their reason, the most
+    frequent first (:attr:`squeal.io.daytable.DayTable.rejected_by_reason`, as ``squeal fit
+    --json`` gives them); None when no row was rejected."""
+    counts = table.rejected_by_reason
+    if not counts:
         return None
-    counts = (rejects.fillna({"column": "(row)"})
-              .groupby(["file", "column", "reason"], dropna=False).size()
-              .sort_values(ascending=False, kind="stable").rename("rows").reset_index())
-    frame = counts.set_index("file")[["column", "reason", "rows"]]
-    return results.Table(frame, f"Rejected rows by reason ({len(rejects):,d} rows)",
+    frame = pd.DataFrame({"rows": list(counts.values())},
+                         index=pd.Index(list(counts), name="reason"))
+    return results.Table(frame, f"Rejected rows by reason ({sum(counts.values()):,d} rows; "
+                                "each row with its line and value is in the --rejects file)",
                          formats={"rows": ",d"})
 
 
