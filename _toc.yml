@@ -1,8 +1,9 @@
-# Table of contents. One file per chapter under chapters/; later chapters slot into "parts".
+# Table of contents: three parts. Part I follows the paper's argument; Part II holds the
+# studies that go beyond it; Part III is the manual of the `squeal` command line.
 format: jb-book
 root: chapters/intro
 parts:
-  - caption: The paper
+  - caption: "Part I: The paper"
     # Numbered chapters give figures book-wide numbers (Figure 2.1), so {numref} across
     # chapters is unambiguous. Equations keep the paper's numbers (see README).
     numbered: true
@@ -12,12 +13,21 @@ parts:
       - file: chapters/probabilistic-criterion
       - file: chapters/simple-vs-complex
       - file: chapters/field-fit
-      - file: chapters/beyond
-      - file: chapters/network
-  - caption: Reproduction
-    chapters:
       - file: chapters/reproduction
-  - caption: Back matter
+  - caption: "Part II: Beyond the paper"
+    numbered: true
     chapters:
+      - file: chapters/likelihood
+      - file: chapters/nonlinear
+      - file: chapters/speed-threshold
+      - file: chapters/rail-humidity
+      - file: chapters/network-statistics
+  - caption: "Part III: Using squeal"
+    numbered: true
+    chapters:
+      - file: chapters/user-guide
       - file: chapters/how-to-reproduce
+  - caption: Appendix
+    chapters:
+      - file: chapters/standin
       - file: chapters/references

@@ -1,5 +1,5 @@
 """Benchmark: ``squeal compare`` and ``squeal check-speed`` end to end, and the chapter
-"Beyond the paper" under papermill at its book sizes.
+"Likelihood, holdout and rival models" under papermill at its book sizes.
 
 Simulates the synthetic stand-in campaign (seed 0, ``--years``, default 3: about 2.3 million
 axle passes), writes it as Parquet, and times the installed commands as a user runs them (a new
@@ -27,7 +27,7 @@ from squeal.studies import campaign_files, synthetic
 
 SQUEAL = Path(sys.executable).with_name("squeal")
 TZ = "Australia/Adelaide"
-TARGETS_S = {"compare": 10.0, "check-speed": 30.0, "chapter beyond": 30.0}
+TARGETS_S = {"compare": 10.0, "check-speed": 30.0, "chapter likelihood": 30.0}
 
 
 def timed(command: list[str]) -> float:
@@ -64,11 +64,11 @@ def main(argv=None) -> int:
         from chapter_runner import execute_chapter
 
         start = time.perf_counter()
-        execute_chapter("beyond")
+        execute_chapter("likelihood")
         seconds = time.perf_counter() - start
-        ok = seconds <= TARGETS_S["chapter beyond"]
+        ok = seconds <= TARGETS_S["chapter likelihood"]
         status |= not ok
-        print(f"chapter beyond: {seconds:.1f} s (target 30 s) {'ok' if ok else 'MISSED'}")
+        print(f"chapter likelihood: {seconds:.1f} s (target 30 s) {'ok' if ok else 'MISSED'}")
     return status
 
 

@@ -57,7 +57,7 @@ COLUMNS = ("when_utc", "commit", "kind", "repeat", "chapter", "wall_s", "cpu_s",
 def remove_caches() -> None:
     """The cold state of a fresh clone with the environment ready: ``make clean`` (build output,
     chapter-time history, caches) and no ``data/generated/`` (stand-in campaign, memoized
-    results, the beyond chapter's station file)."""
+    results, the rail-humidity chapter's station file)."""
     subprocess.run(["make", "clean"], cwd=ROOT, check=True, capture_output=True)
     shutil.rmtree(paths.GENERATED, ignore_errors=True)
     assert not paths.GENERATED.exists() and not (ROOT / "_build").exists()

@@ -26,7 +26,7 @@ load average before and after it (``load_before``, ``load_after``).
         [--results benchmarks/results/network.csv]
 
 Prints one line per measurement and, with ``--results``, writes them as CSV (the table the
-network chapter shows).
+user guide shows).
 """
 
 from __future__ import annotations

@@ -34,7 +34,10 @@ def test_how_to_reproduce_quotes_the_latest_ci_measurement():
     with open(ROOT / "benchmarks" / "results" / "ci.csv", newline="") as f:
         last = list(csv.DictReader(f))[-1]
     glued = run_chapter("how-to-reproduce")
-    assert glued["ci_commit"] == last["commit"] and glued["ci_started_utc"] == last["started_utc"]
+    # the run is dated; its commit is data of benchmarks/results/ci.csv, not prose
+    assert "ci_commit" not in glued and glued["ci_started_utc"] == last["started_utc"]
+    assert glued["ci_tests_passed"] == int(last["tests_passed"])
+    assert "Figure" in glued["fig_ci_phases"]
     for key in ("total", "setup", "lint", "pytest", "book", "browser_check", "pdf"):
         minutes, seconds = divmod(round(float(last[f"{key}_s"])), 60)
         shown = glued[f"ci_{key}"]

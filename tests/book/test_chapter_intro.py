@@ -1,38 +1,28 @@
 """The introduction, executed with papermill: the paper's numbers it quotes are the table's, and
-the key-results box's SYNTHETIC numbers are the stand-in's, as the field-fit chapter computes
-them."""
+its three findings are computed on the page (the probit in humidity, the eq (16) family, the
+sign of dX/dV), not typed."""
 
 from __future__ import annotations
 
-import ast
 import math
 import re
 
-import jupytext
 import pytest
 from chapter_runner import chapter_path, run_chapter
 
-from squeal import __version__
-from squeal.analysis import site
-from squeal.book import standin
+from squeal import __version__, models
 from squeal.book.buildinfo import git_commit
 from squeal.paper import PAPER_PARAMETERS, paper_value
+from squeal.physics import contact, dynamics
+from squeal.stats import rivals
 from squeal.studies import synthetic
 
-SMALL = {"standin_years": 1}  # the 1-year stand-in the field-fit chapter's test also uses
+SMALL = {"standin_days": 400}
 
 
 @pytest.fixture(scope="module")
 def glued():
     return run_chapter("intro", SMALL)
-
-
-def parameters(name: str) -> dict:
-    """The assignments of a chapter's ``parameters`` cell."""
-    cell = next(c for c in jupytext.read(chapter_path(name)).cells
-                if "parameters" in c.metadata.get("tags", []))
-    return {t.id: ast.literal_eval(node.value) for node in ast.parse(cell.source).body
-            if isinstance(node, ast.Assign) for t in node.targets}
 
 
 @pytest.mark.chapter
@@ -45,39 +35,45 @@ def test_intro_quotes_the_published_table(glued):
     assert (glued["paper_tone_min_khz"], glued["paper_tone_max_khz"]) == (0.6, 10.0)
     assert glued["paper_r_squared"] == 0.87 and glued["paper_axle_passes_per_day"] == 2100
     assert (glued["paper_mean_speed_kmh"], glued["paper_sd_speed_kmh"]) == (37.2, 14.3)
+    assert (glued["alpha_paper"], glued["beta_paper"]) == (1.19, -1.20)
 
 
 @pytest.mark.chapter
-def test_key_results_are_the_standin_analysis(glued):
-    files = standin.standin_files(seed=0, years=1)
-    analysis = site.analyse_site(files["passes"], files["weather"],
-                                 tz=synthetic.CampaignDesign().tz, methods=("bins",))
-    days = analysis.table.days
-    assert glued["standin_passes_per_day"] == float(days["n_passes"].mean())
-    assert glued["standin_mean_speed_kmh"] == analysis.table.mean_speed_kmh
-    assert glued["standin_sd_speed_kmh"] == analysis.table.sd_speed_kmh
-    assert glued["standin_r2_bins"] == analysis.fits["bins"].r2_pearson
-    # a synthetic number is not a copy of the paper's
-    assert not math.isclose(glued["standin_r2_bins"], glued["paper_r_squared"], abs_tol=0.01)
+def test_the_three_findings_are_computed(glued):
+    # (1) the complex model and a probit in H have the same likelihood on the same counts
+    days = synthetic.simulate_days(seed=0, n_days=SMALL["standin_days"])
+    kappa = synthetic.truth_parameters()["kappa"]
+    difference = abs(rivals.fit_complex(days, kappa).log_likelihood(days)
+                     - rivals.fit_trend_in_h(days, "probit").log_likelihood(days))
+    assert math.isclose(glued["ll_difference"], difference, abs_tol=1e-9) and difference < 1e-6
+    assert glued["ll_difference_text"].startswith(("below 10⁻", "exactly 0"))
+    # (2) structurally damped members of the family fit the published line
+    assert glued["family_damping_max"] > 0 and glued["gamma_max"] > 0
+    assert glued["family_line_error_text"].startswith(("below 10⁻", "exactly 0"))
+    # (3) dX/dV negative near saturation, positive in full sliding
+    mu = float(models.friction_from_humidity(50.0))
+    assert glued["xv_min"] < 0 < glued["xv_max"]
+    saturation = 1e3 * float(contact.saturation_creepage(mu, 100e3))
+    assert math.isclose(glued["saturation_mrad"], saturation)
+    assert abs(glued["xv_sign_change_mrad"] - saturation) < 0.3 * saturation  # "near saturation"
+    slope = dynamics.system_parameter_x_speed_slope(100e3, 0.004, 37.2 / 3.6, mu) / 3.6
+    assert glued["xv_min"] <= slope
+    assert "Figure" in glued["fig_intro"]
 
 
-def test_key_results_box_uses_the_field_fit_chapters_campaign():
-    intro, field_fit = parameters("intro"), parameters("field-fit")
-    assert intro["standin_seed"] == field_fit["standin_seed"]
-    assert intro["standin_years"] == field_fit["standin_years"]
-    assert intro["bin_width_percent"] == field_fit["bin_width_percent"]
-
-
-def test_key_results_box_says_synthetic_and_links_each_number():
+def test_the_findings_box_has_three_findings_and_no_standin_r2():
     text = chapter_path("intro").read_text()
-    box = text[text.index("```{admonition} Key results"):]
+    box = text[text.index("```{admonition} The book's three findings"):]
     box = box[:box.index("\n```\n")]
-    assert "SYNTHETIC" in box.splitlines()[0] and "**SYNTHETIC** stand-in" in box
-    rows = [line for line in box.splitlines() if line.startswith("| ") and "standin_" in line]
-    assert len(rows) == 3
-    for row in rows:
-        book_cell = row.split("|")[3]
-        assert "{ref}" in book_cell or "{numref}" in book_cell, row
+    assert len(re.findall(r"^\d\. ", box, re.M)) == 3
+    assert "r_squared" not in box and "r2" not in box  # no R^2 of the stand-in beside 0.87
+
+
+def test_intro_says_what_is_not_computed():
+    """'Every number is computed' admits its exceptions: the published values and the
+    committed benchmark results."""
+    text = " ".join(chapter_path("intro").read_text().split())
+    assert "benchmarks/results/" in text and "squeal.paper" in text
 
 
 @pytest.mark.chapter

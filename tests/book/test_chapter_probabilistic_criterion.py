@@ -98,15 +98,20 @@ def test_normality_of_x(glued):
     assert abs(glued["x_speed_skewness"]) < 0.3 and glued["x_speed_qq_r"] > 0.99
     assert glued["x_speed_cv_percent"] < glued["speed_cv_percent"] / 4
     assert glued["x_speed_kappa"] < 0  # X < 0 on the falling branch, unlike eq (15)'s 1.84
-    # speed, load and creepage: passes in partial slip spoil the moments
+    # speed, load and creepage: passes in partial slip have X ~ 1/V, and the cut normal law of
+    # speed has density at V = 0, so E|X| diverges: no moments. The sample's standard deviation
+    # wanders from draw to draw far more than its median does.
     assert glued["share_partial_slip_percent"] > 0
-    assert glued["x_all_skewness"] > 10
+    assert glued["n_redraws"] == 4 and glued["n_x_samples"] == SMALL["n_x_samples"]
+    assert glued["x_all_sd_min"] <= glued["x_all_sd_max"]
+    assert glued["x_all_sd_ratio"] - 1 > 10 * glued["x_all_median_spread_percent"] / 100
+    assert not any(name.startswith(("x_all_skewness", "x_all_mean", "normal_ratio_all"))
+                   for name in glued)  # the moments of the full sample are not quoted
     assert 0.8 < glued["normal_ratio_speed_dry"] < 1.0
     assert math.isclose(glued["normal_underestimate_speed_dry_percent"],
                         100 * (1 - glued["normal_ratio_speed_dry"]), rel_tol=1e-12)
     assert glued["robust_error_all_max_percent"] == pytest.approx(100 * max(
         abs(glued["robust_ratio_all_dry"] - 1), abs(glued["robust_ratio_all_humid"] - 1)))
-    assert glued["normal_ratio_all_dry"] > 3
     assert 0.8 < glued["robust_ratio_all_dry"] < 1.2
     assert "Figure" in glued["fig_x_distribution"]
 

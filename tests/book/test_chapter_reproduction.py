@@ -69,3 +69,28 @@ def test_the_95_percent_conclusion_is_assessed(glued):
     # the correlation test cannot tell the model from a straight line in humidity
     assert glued["corr_rh_r2"] > 0.9 and glued["corr_rh_p"] < 0.05
     assert math.isclose(glued["corr_r2"], glued["r2_bins"], rel_tol=1e-9)
+
+
+@pytest.mark.chapter
+def test_the_significance_figure_and_its_numbers(glued):
+    assert "Figure" in glued["fig_significance"]
+    # the paper's R^2 is significant from min_bins on: the critical R^2 crosses it there
+    n = glued["min_bins_r2_paper"]
+    assert significance.critical_r2(n) < glued["paper_r_squared"] < significance.critical_r2(n - 1)
+    for name in ("corr_p_text", "corr_rh_p_text", "slope_p_text_bins", "slope_p_text_mle"):
+        assert glued[name].startswith("below 10") and "e-" not in glued[name], name
+
+
+def test_limitations_and_the_three_items_of_future_work_are_mapped():
+    from chapter_runner import chapter_path
+
+    text = chapter_path("reproduction").read_text()
+    section = text[text.index("## The paper's limitations and future work"):]
+    rows = [line for line in section.splitlines() if line.startswith("| ")][2:]
+    future = [row for row in rows if row.startswith("| Future work")]
+    assert [row.split(":")[0] for row in future] == [
+        "| Future work 1", "| Future work 2", "| Future work 3"]
+    assert all(row.count("|") == 4 for row in rows)  # each says what was done and what not
+    # S_crit ~ 0 is not marked reproduced: it is the paper's assumption
+    s_crit = next(line for line in text.splitlines() if line.startswith("| Critical damping"))
+    assert "reproduced" not in s_crit and "not identified" in s_crit

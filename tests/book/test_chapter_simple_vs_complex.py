@@ -78,8 +78,23 @@ def test_what_eq16_absorbs(glued):
     assert glued["half_width_min"] <= glued["half_width_median"] <= glued["half_width_max"]
     assert (glued["standin_rh_lo"], glued["standin_rh_hi"]) == (days["rh_percent"].min(),
                                                                 days["rh_percent"].max())
+    # unrefitted, the members lie several median half-widths from the published curve ...
     assert glued["family_diff_standin_50"] > 2 * glued["half_width_median"]
     assert glued["family_diff_standin_100"] <= glued["family_diff_100"]
+    # ... but a campaign refits alpha and beta at its bins, and what is left is the curvature
+    # the prose compares with each bin's own half-width
+    assert glued["n_standin_bins"] == len(bins)
+    for g in (0.25, 0.5, 1.0):
+        key = int(100 * g)
+        left = simple_complex.curvature_after_refit(g, bins["rh_mean"].to_numpy())
+        assert math.isclose(glued[f"refit_left_{key}"], float(np.max(np.abs(left))),
+                            rel_tol=1e-9)
+        assert glued[f"refit_left_{key}"] < glued[f"family_diff_standin_{key}"]
+        assert math.isclose(glued[f"refit_over_half_{key}"],
+                            float(np.max(np.abs(left) / half.to_numpy())), rel_tol=1e-9)
+    assert glued["refit_over_half_25"] < 1 < glued["refit_over_half_100"]  # "only a strongly
+    # damped wheel would leave a trace of a few half-widths in one bin"
+    assert glued["refit_over_half_100"] < 5
     assert math.isclose(glued["family_diff_over_half_100"],
                         glued["family_diff_standin_100"] / glued["half_width_median"])
     assert 0.1 < glued["family_rel_diff_100"] < 0.5
@@ -102,6 +117,7 @@ def test_monte_carlo_of_the_physical_model(glued):
 def test_sensitivity_and_identifiability(glued):
     assert glued["jacobian_rank"] == 2
     assert glued["singular_ratio_3"] < 1e-10
+    assert glued["singular_ratio_3_text"].startswith("below 10⁻")
     assert glued["compensation_max_diff"] < 1e-12
     p_fast = models.squeal_probability_vs_humidity(
         [0.0, 100.0], models.PAPER_MODEL.replace(mean_speed_kmh=glued["fast_kmh"]))

@@ -139,7 +139,7 @@ def test_built_book_is_self_contained(mini_book):
 def test_paper_equation_keeps_paper_number(mini_book):
     model = (mini_book / "model.html").read_text()
     assert '<span class="eqno">(14)' in model
-    assert '<span class="eqno">(i)' in model  # the book's own equation
+    assert '<span class="eqno">(1.i)' in model  # the book's own equation, with its chapter
     index = (mini_book / "index.html").read_text()
     assert re.search(r'href="model.html#equation-eq-14"[^>]*>\(14\)<', index)
     assert re.search(r'href="model.html#fig-line"[^>]*><span class="std std-numref">'

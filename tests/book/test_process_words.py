@@ -80,7 +80,7 @@ def test_the_word_pattern_finds_words_and_identifier_parts():
 def test_the_scan_covers_the_product():
     files = {p.relative_to(ROOT).as_posix() for p in scanned_files()}
     for expected in ("README.md", "CONTRIBUTING.md", "data/README.md", "benchmarks/README.md",
-                     "chapters/network.md", "src/squeal/cli/__init__.py",
+                     "chapters/user-guide.md", "src/squeal/cli/__init__.py",
                      "src/squeal/report/template.md", "tests/conftest.py"):
         assert expected in files
     assert sum(f.startswith("src/squeal/") for f in files) > 40

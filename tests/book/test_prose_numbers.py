@@ -24,16 +24,13 @@ COUNT = re.compile(rf"\b{NUMBER}(?:[- ](?:million|thousand|hundred))?[- ]{COUNTE
 #: Counts that may be typed, each with why: (chapter, phrase as it stands).
 ALLOWED = {
     # the paper's own numbers, quoted and labelled as the paper's
-    ("beyond", "ten bin"): "the paper's Figure 7 has ten bin means",
     ("reproduction", "three years"): "the abstract's campaign length, quoted",
     ("reproduction", "3 years"): "the abstract, quoted",
     ("reproduction", "1 year"): "the field section, quoted",
     ("reproduction", "two figures"): "the paper numbers two figures 4",
     # counts the text itself fixes, not results or parameters
-    ("intro", "two rows"): "the rows of the box above",
-    ("intro", "three engines"): "pandas, DuckDB and Dask, named where they are described",
-    ("network", "three engines"): "pandas, DuckDB and Dask, named beside the count",
-    ("network", "two-worker"): "the test suite's cluster (tests/io/test_network.py)",
+    ("user-guide", "two files"): "the passes and the weather, named beside the count",
+    ("user-guide", "three engines"): "pandas, DuckDB and Dask, named where they are described",
     ("field-fit", "two days"): "a t interval needs two days",
 }
 
@@ -131,7 +128,6 @@ LEVEL = re.compile(r"\b(?:90|95|99)(?:\.\d+)?\s?%(?:\s+\w+)?")
 ALLOWED_LEVELS = {
     ("reproduction", "95 % confidence"): "the paper's conclusion, quoted",
     ("reproduction", "95 % intervals"): "what the paper's Figure 7 shows, as the paper says",
-    ("reproduction", "95 %"): "the paper's own intervals ('how its 95 % intervals were made')",
     ("field-fit", "95 % range"): "the quantiles drawn in a figure (5-95 %), not an interval level",
 }
 

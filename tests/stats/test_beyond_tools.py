@@ -116,9 +116,10 @@ def test_interval_table_on_overdispersed_days():
     assert t.loc["quasi_binomial", "se_beta"] == pytest.approx(
         t.loc["binomial", "se_beta"] * math.sqrt(phi), rel=1e-9)
     assert t.loc["beta_binomial", "se_beta"] > 1.2 * t.loc["binomial", "se_beta"]
-    # the jackknife is squeal.stats.fitting's own MLE interval, the month jackknife the beyond
-    # chapter describes
-    fit = fitting.fit_squeal_model(days, KAPPA, method="mle", interval="month")
+    # the jackknife is squeal.stats.fitting's own MLE interval, the data-chosen block jackknife
+    # squeal fit reports
+    fit = fitting.fit_squeal_model(days, KAPPA, method="mle")
+    assert fit.interval == "block" and t.attrs["n_blocks"] == fit.n_blocks
     assert (t.loc["jackknife", "beta_lo"], t.loc["jackknife", "beta_hi"]) == pytest.approx(
         fit.beta_ci)
     study = overdispersion.coverage_study(lambda s: synthetic.simulate_days(seed=s, n_days=200),

@@ -9,7 +9,8 @@ The code of the chapter "Simple versus complex model", kept apart from the crite
 - :func:`complex_model_from_eq16` -- a set of physical parameters c, A, dX/dV, dX/dmu of
   eqs (10)-(13) whose eq (16) combination is the published alpha + beta mu (one for every
   structural-damping group gamma >= 0), and its Monte Carlo check in physical form
-  (:func:`monte_carlo_check_sensitivities`);
+  (:func:`monte_carlo_check_sensitivities`); :func:`curvature_after_refit`, what of a member's
+  curve a fit of alpha and beta at the data's humidities cannot absorb;
 - :func:`squeal_probability_simple_margin`, :func:`fit_simple_model` -- the simplified model of
   eq (9) in its two dimensionless groups, fitted to a curve P(H);
 - :func:`probability_jacobian` -- how P(H) of the published model depends on <V>, sigma_V,
@@ -235,6 +236,52 @@ def complex_model_from_eq16(
         "dx_dmu": float(-(beta + gamma * line.slope) * scale),
         "s_crit": float(s_crit),
     }
+
+
+def curvature_after_refit(gamma: float, rh_percent, model: SquealModel = PAPER_MODEL):
+    """P of the eq (16) family member ``gamma`` at ``rh_percent`` minus the best curve of the
+    paper's form (gamma = 0) refitted to it there [-].
+
+    A campaign fits alpha and beta to its own humidities, so what could tell a structurally
+    damped member from the published form is not its difference from the published curve but
+    what is left after that refit. The refit is the paper's own: unweighted least squares of
+    P = Phi(sqrt2 (a + b mu(H))) at the given humidities (kappa is absorbed into a).
+
+    Parameters
+    ----------
+    gamma : float
+        Structural-damping group of :func:`complex_model_from_eq16` [-], >= 0.
+    rh_percent : array_like
+        Humidities at which the curves are compared (e.g. a campaign's bin means) [%].
+    model : squeal.models.SquealModel
+        The published constants the family reproduces.
+
+    Returns
+    -------
+    numpy.ndarray
+        The difference at each humidity [-]; zero for gamma = 0.
+
+    >>> h = np.array([40.0, 55.0, 65.0, 75.0, 85.0, 92.0])
+    >>> bool(np.all(np.abs(curvature_after_refit(0.0, h)) < 1e-10))
+    True
+    >>> d = curvature_after_refit(1.0, h)
+    >>> bool(np.max(np.abs(d)) < np.max(np.abs(
+    ...     curvature_after_refit(1.0, np.linspace(0.0, 100.0, 6)))))
+    True
+    """
+    from scipy.optimize import least_squares
+    from scipy.special import ndtr
+
+    h = np.asarray(rh_percent, dtype=float)
+    mu = models.friction_from_humidity(h, model.mu_intercept, model.mu_slope_per_rh_percent)
+    member = complex_model_from_eq16(gamma=gamma, model=model)
+    p = ndtr(SQRT2 * probability.erf_argument_from_sensitivities(mu, model.mean_speed_kmh,
+                                                                  **member))
+    start = np.array([model.alpha - models.speed_ratio_kappa(model.mean_speed_kmh,
+                                                              model.sd_speed_kmh), model.beta])
+    fit = least_squares(lambda t: ndtr(SQRT2 * (t[0] + t[1] * mu)) - p, start,
+                        xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    return p - ndtr(SQRT2 * (fit.x[0] + fit.x[1] * mu))
 
 
 #: The published model's parameters that :func:`probability_jacobian` differentiates by.

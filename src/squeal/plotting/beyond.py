@@ -1,4 +1,4 @@
-"""Figures of the beyond-the-paper chapter: calibration of held-out days (squeal.stats.diagnostics),
+"""Figures of Part II, beyond the paper: calibration of held-out days (squeal.stats.diagnostics),
 RH at the rail against the air's (squeal.analysis.railhumidity)."""
 
 from __future__ import annotations

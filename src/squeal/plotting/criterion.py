@@ -100,12 +100,14 @@ def _robust_location_scale(x):
 
 def plot_histogram_with_normal(samples, ax=None, bins: int = 80,
                                quantile_range=(0.0005, 0.9995),
-                               xlabel="System parameter X [N s/m]"):
+                               xlabel="System parameter X [N s/m]", moment_law: bool = True):
     """Histogram (as a density over all samples) of ``samples`` with two normal laws: the one of
     the same mean and standard deviation, and one placed by median and median absolute deviation.
 
     Only samples between the ``quantile_range`` quantiles are binned, so a few extreme values do
-    not squash the picture; the legend says how many were left out.
+    not squash the picture; the legend says how many were left out. ``moment_law=False`` leaves
+    out the law of the sample's mean and standard deviation, for a sample of a law whose moments
+    do not exist (the sample's are then artefacts of the draw).
     """
     from scipy import stats
 
@@ -117,7 +119,8 @@ def plot_histogram_with_normal(samples, ax=None, bins: int = 80,
     ax.hist(x[inside], bins=bins, range=(lo, hi), alpha=0.55,
             weights=np.full(inside.sum(), bins / (x.size * (hi - lo))), label="samples")
     grid = np.linspace(lo, hi, 400)
-    ax.plot(grid, stats.norm.pdf(grid, x.mean(), x.std(ddof=1)), label="normal: mean, sd")
+    if moment_law:
+        ax.plot(grid, stats.norm.pdf(grid, x.mean(), x.std(ddof=1)), label="normal: mean, sd")
     centre, spread = _robust_location_scale(x)
     ax.plot(grid, stats.norm.pdf(grid, centre, spread), "--", label="normal: median, MAD")
     n_out = int(x.size - inside.sum())

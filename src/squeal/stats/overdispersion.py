@@ -12,10 +12,12 @@ intervals side by side (all on the daily counts, probit maximum likelihood of eq
 - ``beta_binomial`` -- the Wald interval of the beta-binomial model
   (:func:`squeal.stats.rivals.fit_beta_binomial`), whose extra parameter rho is the day-to-day
   scatter of the rate (independent days);
-- ``jackknife`` -- :mod:`squeal.stats.fitting`'s delete-one-month jackknife of the binomial MLE,
-  which allows for any overdispersion and for correlation between the days of a month.
+- ``jackknife`` -- :mod:`squeal.stats.fitting`'s default interval of the binomial MLE, the
+  delete-one-block jackknife with blocks as long as the persistence of the day residuals
+  requires (:func:`squeal.stats.jackknife.choose_block_days`): it allows for any overdispersion
+  and for correlation between neighbouring days. It is the interval ``squeal fit`` reports.
 
-All are normal-quantile intervals except the jackknife's (Student's t on months - 1 degrees of
+All are normal-quantile intervals except the jackknife's (Student's t on blocks - 1 degrees of
 freedom, as in :mod:`squeal.stats.fitting`).
 """
 
@@ -38,7 +40,7 @@ INTERVAL_LABELS = {
     "binomial": "binomial MLE (independent days)",
     "quasi_binomial": "quasi-binomial: x sqrt(dispersion)",
     "beta_binomial": "beta-binomial MLE",
-    "jackknife": "delete-one-month jackknife",
+    "jackknife": "delete-one-block jackknife",
 }
 
 
@@ -52,7 +54,7 @@ def interval_table(days: pd.DataFrame, kappa: float, confidence: float = fitting
     pandas.DataFrame
         Index :data:`INTERVALS`; columns ``alpha``, ``alpha_lo``, ``alpha_hi``, ``beta``,
         ``beta_lo``, ``beta_hi``, ``se_alpha``, ``se_beta``, ``label``; plus the attributes
-        ``attrs["dispersion"]`` and ``attrs["rho"]``.
+        ``attrs["dispersion"]``, ``attrs["rho"]`` and ``attrs["n_blocks"]`` (the jackknife's).
     """
     _check(confidence)
     days = days.loc[days["n_passes"] > 0]
@@ -67,17 +69,17 @@ def interval_table(days: pd.DataFrame, kappa: float, confidence: float = fitting
         "binomial": (complex_fit.params, cov_binomial, z),
         "quasi_binomial": (complex_fit.params, cov_binomial * max(phi, 0.0), z),
     }
-    rho, n_months = math.nan, 0
+    rho, n_blocks = math.nan, 0
     if "beta_binomial" in intervals:
         bb = rivals.fit_beta_binomial(days, kappa, start=complex_fit, **line)
         rows["beta_binomial"] = (bb.params, bb.extra["covariance"][:2, :2], z)
         rho = bb.rho
     if "jackknife" in intervals:
         jack = fitting.fit_squeal_model(days, kappa, method="mle", confidence=confidence,
-                                        interval="month", **line)
-        n_months = jack.n_months
-        if jack.n_months:
-            t = float(stats.t.ppf(0.5 + confidence / 2.0, jack.n_months - 1))
+                                        interval="block", **line)
+        n_blocks = jack.n_blocks
+        if jack.n_blocks:
+            t = float(stats.t.ppf(0.5 + confidence / 2.0, jack.n_blocks - 1))
             rows["jackknife"] = ({"alpha": jack.alpha, "beta": jack.beta}, jack.covariance, t)
     rows = {k: v for k, v in rows.items() if k in intervals}
     out = {}
@@ -94,7 +96,7 @@ def interval_table(days: pd.DataFrame, kappa: float, confidence: float = fitting
         table[col] = table[col].astype(float)
     table.attrs["dispersion"] = float(phi)
     table.attrs["rho"] = float(rho)
-    table.attrs["n_months"] = int(n_months)
+    table.attrs["n_blocks"] = int(n_blocks)
     return table
 
 

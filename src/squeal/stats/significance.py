@@ -15,6 +15,7 @@ statement, and this module computes both from a fit (:class:`squeal.stats.fittin
 
 :func:`min_bins_for_significant_r2` answers the reverse question: how many bins does a squared
 correlation need before the correlation test calls it significant at a level?
+:func:`critical_r2` is the smallest significant r**2 for a number of bins.
 
 Pure functions of fits and arrays; no file is read here.
 """
@@ -73,6 +74,21 @@ def min_bins_for_significant_r2(r_squared: float, level: float = 0.95,
         if 2.0 * stats.t.sf(t, n - 2) < 1.0 - level:
             return n
     raise ValueError(f"r^2 = {r_squared} is not significant with up to {max_bins} bins")
+
+
+def critical_r2(n_bins, level: float = 0.95):
+    """Smallest r**2 of a positive correlation over ``n_bins`` bins that the two-sided t test
+    calls significant at ``level`` [-]: t**2 / (t**2 + n - 2), t the Student quantile on n - 2
+    degrees of freedom.
+
+    >>> round(float(critical_r2(5)), 3), bool(critical_r2(5) < 0.87 < critical_r2(4))
+    (0.771, True)
+    """
+    n = np.asarray(n_bins, dtype=float)
+    if np.any(n < 3):
+        raise ValueError("need at least three bins")
+    t = stats.t.ppf(0.5 + level / 2.0, n - 2)
+    return t**2 / (t**2 + n - 2)
 
 
 def slope_test(fit) -> dict:

@@ -3,7 +3,7 @@ the Bureau of Meteorology's half-hourly layout that :func:`squeal.io.weather.rea
 reads.
 
 No real BoM half-hourly file ships with the book (none whose licence clearly allows
-redistribution could be found), so the rail-humidity section of the chapter *Beyond the paper*
+redistribution could be found), so the chapter *Humidity at the rail*
 reads this generator's file. Its values describe no real station or day.
 
 The generator, for consecutive local days with a given daily mean RH (the stand-in campaign's,

@@ -1,5 +1,6 @@
-"""The chapter "Beyond the paper", executed with papermill at small sizes; its glued numbers are
-checked against the library run independently on the same synthetic campaigns."""
+"""The chapter "Likelihood, holdout and rival models", executed with papermill at small sizes;
+its glued numbers are checked against the library run independently on the same synthetic
+campaigns."""
 
 from __future__ import annotations
 
@@ -9,16 +10,15 @@ import numpy as np
 import pytest
 from chapter_runner import run_chapter
 
-from squeal.stats import diagnostics, fitting, rivals
+from squeal.stats import diagnostics, fitting, overdispersion, rivals
 from squeal.studies import synthetic
 
-SMALL = {"study_campaigns": 2, "coverage_campaigns": 3, "speed_years": 0.1,
-         "standin_days": 500}
+SMALL = {"study_campaigns": 2, "coverage_campaigns": 3, "standin_days": 500}
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("beyond", SMALL)
+    return run_chapter("likelihood", SMALL)
 
 
 @pytest.fixture(scope="module")
@@ -55,13 +55,19 @@ def test_holdout_and_comparison_are_the_librarys(glued, standin):
     assert math.isclose(glued["daic_bb"], t.loc["complex", "aic"] - t.loc["beta_binomial", "aic"],
                         rel_tol=1e-6)
     assert glued["ll_diff_probit"] < 1e-6  # the complex model is a probit in H
+    assert glued["ll_diff_probit_text"].startswith(("below 10⁻", "exactly 0"))
     assert math.isclose(glued["gamma_hat"], c.fits["curvature"].params["gamma"], rel_tol=1e-6)
     assert glued["r2_min"] <= glued["r2_max"] <= 1.0
-    assert "Figure" in glued["fig_calibration"]
+    for name in ("fig_calibration", "fig_rivals"):
+        assert "Figure" in glued[name]
     assert glued["verdict_bb"] == "resolved" and glued["verdict_constant"] == "resolved"
     expected = ("resolved" if abs(t.loc["logistic", "qaic"] - t.loc["complex", "qaic"]) > 2
                 else "not resolved")
     assert glued["verdict_logistic"] == expected
+    # the bin count the prose quotes is the stand-in's, not a number typed from the paper
+    bins = fitting.humidity_bins(days)
+    assert glued["n_bins_used"] == int((bins["n_days"] >= 2).sum())
+    assert "e" not in glued["rho_bb_text"] and "× 10" in glued["rho_bb_text"]
 
 
 @pytest.mark.chapter
@@ -72,14 +78,21 @@ def test_study_shares_add_up(glued):
                     ("complex", "constant", "logistic", "curvature", "beta_binomial"))
         assert math.isclose(total, 100.0)
         assert glued[f"win_{key}_aic_constant"] == 0.0
+        assert 0.0 <= glued[f"complex_within2_{key}"] <= 100.0
 
 
 @pytest.mark.chapter
-def test_speed_threshold_holds_by_construction(glued):
-    assert glued["share_hidden_both"] == 0.0
-    assert 0.0 <= glued["share_above"] < 20.0
-    assert glued["v_star_min"] < glued["v_star_max"]
-    assert math.isclose(glued["v_star_paper_dry"], 9.505, abs_tol=1e-3)
+def test_intervals_use_the_fits_block_jackknife(glued, standin):
+    """The interval the chapter recommends is the one squeal fit reports: the delete-one-block
+    jackknife with blocks chosen from the data, not calendar months."""
+    days, kappa = standin
+    table = overdispersion.interval_table(days, kappa)
+    fit = fitting.fit_squeal_model(days, kappa, method="mle")
+    assert fit.interval == "block"
+    assert table.loc["jackknife", ["beta_lo", "beta_hi"]].tolist() == pytest.approx(fit.beta_ci)
+    assert math.isclose(glued["se_beta_jackknife"], table.loc["jackknife", "se_beta"],
+                        rel_tol=1e-9)
+    assert np.isfinite(glued["se_over_sd_standin_jackknife"])
 
 
 @pytest.mark.chapter
@@ -87,32 +100,6 @@ def test_friction_slope(glued):
     # beta scales as 1/mu1: a slope 20 % steeper gives beta/1.2
     assert math.isclose(glued["beta_slope_up"], -1.20 / 1.2, rel_tol=1e-12)
     assert glued["v_star_spread"] < 1e-9
-    assert np.isfinite(glued["se_over_sd_standin_jackknife"])
-
-
-@pytest.mark.chapter
-def test_rail_humidity_on_the_synthetic_station_is_the_librarys(glued, standin, tmp_path):
-    from squeal.analysis import railhumidity
-    from squeal.physics import railtemperature
-    from squeal.studies import synthetic_station
-
-    days, kappa = standin
-    station = synthetic_station.write_half_hourly_file(
-        tmp_path / "station.txt", days[["date", "rh_percent"]].iloc[:365], "Australia/Adelaide",
-        seed=0)
-    study = railhumidity.rail_humidity_study(
-        station, "Australia/Adelaide", railtemperature.RailTemperatureAssumption(15.0, 2.0),
-        fitting.fit_squeal_model(days, kappa, method="mle"))
-    for key, value in study.as_dict().items():
-        assert math.isclose(glued[f"rail_{key}"], value, rel_tol=1e-9), key
-    assert glued["station_days"] == 365 and glued["rail_n_observations"] == 365 * 48
-    assert glued["station_rh_consistency"] <= 0.5 + 1e-9  # RH written to whole percent
-    # a sun-warmed rail is drier by day, a radiatively cooled one wetter at night
-    assert glued["rail_mean_day_difference"] < 0 < glued["rail_mean_night_difference"]
-    assert 0 < glued["rail_condensing_share"] < 1
-    assert glued["rail_mean_p_rail"] < glued["rail_mean_p_air"]
-    assert glued["rail_p_ratio_min"] <= glued["rail_p_ratio_max"] < 1
-    assert "Figure" in glued["fig_rail_rh"]
 
 
 @pytest.mark.chapter

@@ -1,41 +1,27 @@
-"""The chapter "From one curve to a network", executed with papermill at a small size; its
-glued numbers are checked against the library run independently on the same synthetic
-network."""
+"""The chapter "A network of curves: per-site fits, coverage and the pooled β", executed with
+papermill at a small size; its glued numbers are checked against the library run independently
+on the same synthetic network and against the committed coverage studies."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 from chapter_runner import run_chapter
 
-from squeal import models, paths
-from squeal.io import network
+from squeal import models
 from squeal.paper import paper_value
 from squeal.stats import fitting, intervals, jackknife, pooled
 from squeal.studies import coverage, recovery, synthetic
 from squeal.studies import network as synthetic_network
 
-SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1, "persistence_campaigns": 2}
+SMALL = {"n_sites": 3, "fit_years": 1, "persistence_campaigns": 2}
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("network", SMALL)
-
-
-@pytest.mark.chapter
-def test_pipeline_numbers_follow_from_the_synthetic_network(glued, tmp_path):
-    files = synthetic_network.simulate_network(tmp_path / "N", n_sites=3, seed=0, n_days=3)
-    truth = network.read_truth(files["truth"])
-    assert glued["pipeline_passes"] == truth["n_passes"]
-    assert glued["pipeline_files"] == len(network.find_passes_files(files["passes"]))
-    assert glued["engines_same_counts"] == "identical"
-    assert glued["engines_speed_rel"] < 1e-9
-    assert glued["accounting_holds"] == "holds"
-    assert glued["pipeline_site_days"] == 3 * 3
+    return run_chapter("network-statistics", SMALL)
 
 
 @pytest.mark.chapter
@@ -143,40 +129,6 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
 
 
 @pytest.mark.chapter
-def test_benchmark_numbers_are_the_committed_results(glued):
-    bench = pd.read_csv(paths.ROOT / "benchmarks" / "results" / "network.csv")
-    at = bench[bench["rows"] == glued["bench_rows_1e8"]].set_index("pipeline")
-    assert math.isclose(glued["bench_ratio_1e8"],
-                        at.loc["squeal days --engine duckdb", "seconds"]
-                        / at.loc["bare DuckDB SQL", "seconds"])
-    assert glued["bench_peak_1e8"] == at.loc["squeal days --engine duckdb", "peak_mb"]
-    small = bench[bench["rows"] == bench["rows"].min()].set_index("pipeline")
-    assert glued["bench_rows_1e7"] == small["rows"].iloc[0]
-    assert math.isclose(glued["bench_ratio_1e7"], small.loc["squeal days --engine duckdb",
-                                                            "seconds"]
-                        / small.loc["bare DuckDB SQL", "seconds"])
-    # the prose's "N sites in Z zones" on a machine of C cores: the generated networks' (the
-    # largest run copies one under new ids), zones by the generator's rule, site k in zone
-    # k mod (number of zones)
-    generated = bench[bench["rows"] < 5e8]
-    assert (generated["sites"] == glued["bench_sites"]).all()
-    zones = len(synthetic_network.NETWORK_ZONES)
-    assert glued["bench_zones"] == min(glued["bench_sites"], zones) == 3
-    assert (bench["cpus"] == glued["bench_cpus"]).all()
-    # "all at commit X": one commit measured every row of the table
-    assert bench["commit"].nunique() == 1 and glued["bench_commit"] == bench["commit"].iloc[0]
-
-
-@pytest.mark.chapter
-def test_command_line_follows_the_parameters(glued):
-    """The commands the chapter prints make its network: its sites, seed and years, and its
-    per-site method."""
-    simulate, fit = glued["cli_commands"].splitlines()
-    assert simulate.split() == ["squeal", "simulate", "--sites", str(SMALL["n_sites"]),
-                                "--seed", "0", "--years", str(SMALL["fit_years"]), "--out", "N"]
-    assert fit.split()[-4:] == ["site", "--method", "mle", "--json"]
-
-
 def test_coverage_numbers_are_the_committed_study(glued):
     from squeal.stats import jackknife
     from squeal.studies import coverage
