@@ -21,6 +21,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from squeal import cli
+from squeal.errors import InputError
 
 WEATHER = "date,rh_percent\n2019-03-01,50\n2019-03-02,60\n"
 PASSES = ("timestamp,speed_kmh,squeal\n2019-03-01T09:00:00+10:00,30,0\n"
@@ -423,3 +424,23 @@ def test_file_names_that_are_not_utf8_under_the_c_locale(tmp_path):
     err = done.stderr.decode("utf-8", "replace").strip().splitlines()
     assert done.returncode == 2 and len(err) == 1, err
     assert "caf" in err[0] and ".csv:5: column speed_kmh: not a number" in err[0]
+
+
+def test_a_networks_sub_daily_weather_follows_the_one_rule(tmp_path):
+    # site,timestamp,rh_percent: an exact repeat merged, a conflict refused, 101 % read as 100
+    from squeal.io import engines
+
+    folder = tmp_path / "passes" / "site=A"
+    folder.mkdir(parents=True)
+    pq.write_table(pa.table({"timestamp": pa.array([0], pa.timestamp("s", "UTC")),
+                             "speed_kmh": [30.0], "squeal": [True]}), folder / "p.parquet")
+    readings = "".join(f"A,1970-01-01T{h:02d}:00:00Z,{v}\n"
+                       for h, v in ((1, 50), (7, 101), (13, 60), (19, 70)))
+    weather = tmp_path / "w.csv"
+    weather.write_text("site,timestamp,rh_percent\n" + readings + "A,1970-01-01T13:00:00Z,60\n")
+    net = engines.load_network_days(tmp_path / "passes", [weather], tz="UTC")
+    assert net.days["rh_percent"].tolist() == [70.0]
+    assert net.sites["A"].days["n_passes"].tolist() == [1]
+    weather.write_text("site,timestamp,rh_percent\n" + readings + "A,1970-01-01T13:00:00Z,61\n")
+    with pytest.raises(InputError, match="w.csv:6: column rh_percent: two readings at"):
+        engines.load_network_days(tmp_path / "passes", [weather], tz="UTC")

@@ -314,7 +314,8 @@ def test_weather_table_rows_are_checked_with_file_and_line(net, tmp_path):
     text[4] = "S01,2017-01-04,140"
     path.write_text("\n".join(text) + "\n")
     with pytest.raises(InputError, match=r"weather.csv:5: column rh_percent: relative "
-                                         r"humidity must be within 0-100 %, got 140"):
+                                         r"humidity must be within 0-100 % \(up to 102 % read as "
+                                         r"100 %\), got 140"):
         engines.load_network_days(net / "passes", [path], net / "sites.csv")
     text[4] = "S 1,2017-01-04,40"
     path.write_text("\n".join(text) + "\n")
@@ -523,10 +524,12 @@ def test_sub_daily_weather_table_is_averaged_per_local_day_of_each_site(tmp_path
         "A,2017-06-01T03:00:00Z,40\nA,2017-06-01T14:30:00Z,80\nA,2017-06-02T03:00:00Z,60\n"
         "P,2017-06-01T03:00:00Z,40\nP,2017-06-01T14:30:00Z,80\nP,2017-06-02T03:00:00Z,60\n")
     for engine in ("pandas", "duckdb"):
-        days = load(root, engine).days
+        days = load(root, engine, min_readings=1).days
         rh = {(r.site, f"{r.date:%m-%d}"): r.rh_percent for r in days.itertuples()}
         assert rh == {("A", "06-01"): 40.0, ("A", "06-02"): 70.0,
                       ("P", "06-01"): 60.0, ("P", "06-02"): 60.0}, engine
+    # by default, one or two readings are not a day's mean (squeal.io.humidity)
+    assert len(load(root, "pandas").days) == 0
 
 
 # --- files with a site column through DuckDB; BoM weather in site folders; missing engines --

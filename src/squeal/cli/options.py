@@ -129,12 +129,12 @@ def add_reader_arguments(p) -> None:
 
 
 def refuse_reader_options_in_network(args) -> None:
-    """Format files, --weather-tz, --min-readings and --drop-repeats read one site's files:
-    a network run (--by site, an engine, --sites, a folder of site=<id> folders) refuses them
-    rather than ignore them."""
+    """Format files, --weather-tz and --drop-repeats read one site's files: a network run
+    (--by site, an engine, --sites, a folder of site=<id> folders) refuses them rather than
+    ignore them (--min-readings it takes)."""
     given = [f"--{k.replace('_', '-')}" for k, default in (
         ("passes_format", None), ("weather_format", None), ("weather_tz", None),
-        ("min_readings", 4), ("drop_repeats", False)) if getattr(args, k, default) != default]
+        ("drop_repeats", False)) if getattr(args, k, default) != default]
     if given:
         raise SquealError(f"{args.command}: {given[0]} reads one site's files; it does not "
                           "combine with --by site, --engine duckdb/dask, --sites or a folder "

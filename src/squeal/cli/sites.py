@@ -18,7 +18,8 @@ def load_network(args, outputs):
     net = engines.load_network_days(
         args.passes, args.weather, sites_path=args.sites, tz=args.tz, lenient=args.lenient,
         rejects_path=args.rejects, engine=args.engine, scheduler=args.scheduler,
-        workers=args.workers or engines.default_workers(), max_speed_kmh=args.max_speed_kmh)
+        workers=args.workers or engines.default_workers(), max_speed_kmh=args.max_speed_kmh,
+        min_readings=args.min_readings)
     if args.by != "site" and len(net.sites) != 1:
         raise SquealError(f"{args.passes}: the passes hold {len(net.sites)} sites "
                           f"({', '.join(list(net.sites)[:5])}...): give --by site")

@@ -20,6 +20,7 @@ from squeal.io.engines.duckdb_engine import aggregate_duckdb
 from squeal.io.engines.network_weather import read_network_weather
 from squeal.io.engines.reader import aggregate_one
 from squeal.io.engines.repeats import check_repeated_rows
+from squeal.io.inputs import DEFAULT_MIN_READINGS
 from squeal.results import Field, Reported, Summary, Table, field_values
 
 ENGINES = ("auto", "pandas", "duckdb", "dask")
@@ -168,7 +169,8 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
                       lenient: bool = False, rejects_path=None, engine: str = "auto",
                       scheduler: str | None = None, workers: int = 2,
                       threads: int | None = None,
-                      max_speed_kmh: float = passes.MAX_SPEED_KMH) -> NetworkDays:
+                      max_speed_kmh: float = passes.MAX_SPEED_KMH,
+                      min_readings: int = DEFAULT_MIN_READINGS) -> NetworkDays:
     """Read, validate and aggregate a network into per-site day tables.
 
     Parameters
@@ -188,6 +190,8 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
         DuckDB only: its number of threads (default: all cores).
     max_speed_kmh
         A faster pass is a bad row (as for one site).
+    min_readings
+        Fewest sub-daily weather readings of a day for its mean (:mod:`squeal.io.humidity`).
     """
     tz = passes.check_time_zone(tz)
     zones = nw.read_sites(sites_path) if sites_path is not None else {}
@@ -209,7 +213,7 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
         aggregates = aggregate_dask(files, zone_of, lenient, max_speed_kmh, scheduler, workers)
     site_names = sorted({a.site for a in aggregates if a.site})
     unattributed = [a for a in aggregates if not a.site]
-    weather = read_network_weather(weather_paths, site_names, zone_of, lenient)
+    weather = read_network_weather(weather_paths, site_names, zone_of, lenient, min_readings)
     order = {str(f.path): k for k, f in enumerate(files)}
     by_column = {str(f.path) for f in files if f.site_column}  # rejects split by site
     passes_rejects = sorted((r for a in aggregates for r in a.rejects), key=lambda r: (

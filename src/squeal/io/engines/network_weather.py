@@ -13,10 +13,11 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from squeal.errors import InputError, SquealError
+from squeal.io import humidity, passes, tables
 from squeal.io import network as nw
-from squeal.io import passes, tables
 from squeal.io import weather as wx
 from squeal.io.engines.reader import scatter_by_site, site_checks
+from squeal.io.inputs import DEFAULT_MIN_READINGS
 
 
 @dataclass
@@ -30,10 +31,13 @@ class NetworkWeather:
     rejects: pd.DataFrame
 
 
-def read_site_weather(path, zone_of, lenient: bool = False) -> NetworkWeather:
+def read_site_weather(path, zone_of, lenient: bool = False,
+                      min_readings: int = DEFAULT_MIN_READINGS) -> NetworkWeather:
     """Daily mean RH per site from one table with a ``site`` column: ``site,date,rh_percent``
     (daily) or ``site,timestamp,rh_percent`` (sub-daily, averaged per local day of the site's
-    zone). Rows are checked as the one-site reader checks them, plus the site id."""
+    zone by the one rule of every sub-daily reader, :mod:`squeal.io.humidity`). Rows are
+    checked as the one-site reader checks them (the one humidity tolerance too), plus the
+    site id."""
     path = Path(path)
     head = tables.sniff(path, "weather")
     if tables.is_parquet(head):
@@ -59,11 +63,12 @@ def read_site_weather(path, zone_of, lenient: bool = False) -> NetworkWeather:
         site, checks = site_checks(tables.as_array(table["site"]))
         rh, rh_checks = tables.numeric_column(rh_arr, "rh_percent", positive=False,
                                            allow_missing=True)
-        shown = tables.text_at(rh_arr)
-        with np.errstate(invalid="ignore"):
-            rh_checks.append(tables.Check("rh_percent", (rh < 0) | (rh > 100), lambda i: (
-                f"relative humidity must be within 0-100 %, got {shown(i)}"), shown))
+        rh, clipped, range_check = humidity.rh_checks(rh, "rh_percent", tables.text_at(rh_arr))
+        rh_checks.append(range_check)
         time_arr = tables.as_array(table[time_column])
+        instant = np.zeros(n, dtype=np.int64)
+        wall = np.zeros(n, dtype=np.int64)
+        twice = np.zeros(n, dtype=bool)
         if daily:
             day, time_checks = wx.date_column(time_arr)
         else:
@@ -72,9 +77,12 @@ def read_site_weather(path, zone_of, lenient: bool = False) -> NetworkWeather:
             site_ok = ~(checks[0].bad | checks[1].bad)
             for s in sorted({str(v) for v in site[site_ok]}):
                 rows = np.flatnonzero(site_ok & (site == s))
+                info: dict = {}
                 sub_day, sub_checks = passes.timestamp_column(time_arr.take(pa.array(rows)),
-                                                           zone_of(s))
+                                                              zone_of(s), instants=info)
                 day[rows] = sub_day
+                instant[rows], wall[rows], twice[rows] = (info["ns"], info["wall"],
+                                                          info["resolved"])
                 time_checks += [scatter_by_site(c, rows, n) for c in sub_checks]
     except tables.ColumnError as err:
         raise InputError(path, err.message, column=err.column) from None
@@ -88,27 +96,39 @@ def read_site_weather(path, zone_of, lenient: bool = False) -> NetworkWeather:
         frame = pd.DataFrame({"date": (tables.EPOCH + day[usable]).astype("datetime64[ns]"),
                               "rh_percent": rh[usable]})
         before = len(source.rejects)
+        n_merged, too_few, notes = 0, np.zeros(0), ()
         if daily:
             frame["line"] = (source.locations(usable) if usable.size
                              else np.zeros(0, np.int64))
             frame = tables.check_daily_duplicates(path, frame, lenient, source.rejects)
             frame = frame.drop(columns="line")
-        else:
-            frame = frame.groupby("date", sort=True)["rh_percent"].mean().reset_index()
+        else:  # the one rule of every sub-daily reader (squeal.io.humidity)
+            shown = tables.text_at(time_arr)
+            readings = humidity.Readings(
+                day=day[usable], instant=instant[usable],
+                hour=np.mod(wall[usable], tables.NS_PER_DAY) / 3.6e12, rh=rh[usable],
+                line=source.locations(usable) if usable.size else np.zeros(0, np.int64),
+                when=[shown(int(i)) for i in usable], comparable=~twice[usable])
+            frame, n_merged, too_few = humidity.sub_daily_means(
+                path, readings, lenient, min_readings, source.rejects)
+            notes = (humidity.too_few_note(too_few, min_readings),) if too_few.size else ()
         unused = int((good & mine & np.isnan(rh)).sum())
         n_unused += unused
         by_site[s] = wx.DailyHumidity(
             days=frame.sort_values("date").reset_index(drop=True),
             source_format="daily" if daily else "sub-daily", n_rows_read=int(mine.sum()),
             n_rows_unused=unused,
-            rejects=tables.rejects_table(source.rejects[before:]))
+            rejects=tables.rejects_table(source.rejects[before:]), notes=notes,
+            n_repeats_merged=n_merged, n_clipped=int((clipped & good & mine).sum()),
+            n_days_too_few=int(too_few.size))
     return NetworkWeather(by_site=by_site, source_format="daily" if daily else "sub-daily",
                           n_rows_read=n + len(source.skipped_lines), n_rows_unused=n_unused,
                           rejects=tables.rejects_table(source.rejects))
 
 
 def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
-                         lenient: bool = False) -> NetworkWeather:
+                         lenient: bool = False,
+                         min_readings: int = DEFAULT_MIN_READINGS) -> NetworkWeather:
     """Weather of a network from ``--weather``: a table with a ``site`` column, a folder of
     ``site=<id>/`` folders of weather files (any format the one-site reader detects), or --
     for a network of one site -- that site's own weather file(s)."""
@@ -126,7 +146,8 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
                            and not p.name.startswith((".", "_")))
             if not files:
                 continue
-            by_site[s] = wx.read_weather(files, zone_of(s), lenient)
+            by_site[s] = wx.read_weather(files, zone_of(s), lenient,
+                                         min_readings=min_readings)
             parts.append(by_site[s])
         if not by_site:
             raise InputError(root, "no site=<id> folder with weather files in this folder")
@@ -140,8 +161,9 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
     with_site = [_has_site_column(p) for p in paths]
     if all(with_site):
         if len(paths) == 1:
-            return read_site_weather(paths[0], zone_of, lenient)
-        return _merged([(p, read_site_weather(p, zone_of, lenient)) for p in paths], lenient)
+            return read_site_weather(paths[0], zone_of, lenient, min_readings)
+        return _merged([(p, read_site_weather(p, zone_of, lenient, min_readings))
+                        for p in paths], lenient)
     if any(with_site):
         plain = paths[with_site.index(False)]
         raise InputError(plain, "no 'site' column, while other --weather tables have one "
@@ -150,7 +172,8 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
         raise InputError(paths[0], f"no 'site' column, but the passes hold {len(sites)} sites "
                          "(give site,date,rh_percent or a folder of site=<id>/ folders)")
     (only,) = sites
-    w = wx.read_weather(paths if len(paths) > 1 else paths[0], zone_of(only), lenient)
+    w = wx.read_weather(paths if len(paths) > 1 else paths[0], zone_of(only), lenient,
+                        min_readings=min_readings)
     return NetworkWeather(by_site={only: w}, source_format=w.source_format,
                           n_rows_read=w.n_rows_read, n_rows_unused=w.n_rows_unused,
                           rejects=w.rejects)
