@@ -84,7 +84,8 @@ def test_an_output_that_is_an_input_or_another_output_is_refused(site, extra, li
 
 
 def test_fit_plot_and_rejects_cannot_overwrite_inputs(site):
-    for extra in (["--plot", "passes.csv"], ["--lenient", "--rejects", "weather.csv"],
+    os.symlink("passes.csv", site / "plot.png")  # a plot's name that is an input
+    for extra in (["--plot", "plot.png"], ["--lenient", "--rejects", "weather.csv"],
                   ["--lenient", "--rejects", "r.png", "--plot", "r.png"]):
         line = one_line(squeal("fit", "--passes", "passes.csv", "--weather", "weather.csv",
                                *extra, cwd=site))
