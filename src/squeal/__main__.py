@@ -1,5 +1,14 @@
-"""``squeal`` / ``python -m squeal``: catch SIGINT and SIGTERM before anything heavy is imported,
-and end the process without the interpreter's native teardown.
+"""``squeal`` / ``python -m squeal``: make the standard streams safe and catch SIGINT, SIGTERM and
+SIGHUP before anything heavy is imported, and end the process without the interpreter's native
+teardown.
+
+**Closed standard streams.** A standard descriptor (0, 1, 2) closed by the caller (``>&-``,
+``2>&-``) is first opened on /dev/null: otherwise the first file squeal opens would get that
+number, and anything a native library writes to "standard error" would land in an output.
+Python has already set ``sys.stdout``/``sys.stderr`` to None for a stream closed at start;
+a None standard error becomes a writer to /dev/null (``print(file=None)`` would write to
+standard output: the account inside the CSV), and a None standard output is left as it is, so
+that :mod:`squeal.cli.validate` refuses a run whose result would go nowhere.
 
 Importing the command (numpy, scipy, pandas) takes a noticeable fraction of a second; a Ctrl-C in
 that time must end the run with the same one line and exit status as later on
@@ -28,10 +37,25 @@ import signal
 import sys
 
 
-def _run() -> int:
-    from squeal.io.safeio import Interrupted, raise_interrupted, unraisable_hook
+def _occupy_closed_descriptors() -> None:
+    """Open /dev/null on each of the standard descriptors 0-2 that is closed."""
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            null = os.open(os.devnull, os.O_RDWR)
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+    if sys.stderr is None:
+        sys.stderr = open(os.devnull, "w", encoding="utf-8")  # noqa: SIM115 (for the process)
 
-    for sig in (signal.SIGINT, signal.SIGTERM):
+
+def _run() -> int:
+    _occupy_closed_descriptors()
+    from squeal.io.safeio import SIGNALS, Interrupted, raise_interrupted, unraisable_hook
+
+    for sig in SIGNALS:
         signal.signal(sig, raise_interrupted)
     sys.unraisablehook = unraisable_hook(sys.unraisablehook)
     try:
@@ -39,13 +63,21 @@ def _run() -> int:
 
         return run()
     except (Interrupted, KeyboardInterrupt) as err:
-        print("squeal: interrupted", file=sys.stderr)
+        _tell("squeal: interrupted")
         return err.exit_status if isinstance(err, Interrupted) else 130
     except SystemExit as err:  # argparse's --help / --version: status as sys.exit would give
         if err.code is None or isinstance(err.code, int):
             return err.code or 0
-        print(err.code, file=sys.stderr)
+        _tell(str(err.code))
         return 1
+
+
+def _tell(line: str) -> None:
+    """One line on standard error, if it can be written (else the exit status says it)."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass
 
 
 def _flush(status: int) -> int:
@@ -60,13 +92,10 @@ def _flush(status: int) -> int:
             pass
         except (Interrupted, KeyboardInterrupt) as err:
             status = err.exit_status if isinstance(err, Interrupted) else 130
-        except (OSError, ValueError) as err:  # e.g. stdout on a full disk: one line, status 2
+        except (OSError, ValueError) as err:  # e.g. a full disk: one line if it can, status 2
             if stream is sys.stdout:
-                try:
-                    print(f"squeal: error: cannot write the output: {err}", file=sys.stderr)
-                except (OSError, ValueError):
-                    pass
-                status = 2
+                _tell(f"squeal: error: cannot write the output: {err}")
+            status = 2
     return status
 
 
@@ -77,7 +106,10 @@ def main() -> int:
     except BaseException:  # a bug: the traceback as Python would print it, status 1
         import traceback
 
-        traceback.print_exc()
+        try:
+            traceback.print_exc()
+        except (OSError, ValueError):
+            pass
         status = 1
     status = _flush(status)
     try:

@@ -266,7 +266,8 @@ def analyse_network(network, processes: int | None = None, truths: dict | None =
         1 fits in this process).
     options
         As :func:`squeal.stats.fitting.fit_squeal_model` (``method``, ``bin_width_percent``,
-        ``mu_intercept``, ``mu_slope_per_rh_percent``).
+        ``mu_intercept``, ``mu_slope_per_rh_percent``, ``interval``); ``interval`` makes the
+        pooled fit's intervals too (:func:`squeal.stats.pooled.fit_pooled`).
     """
     truths = truths or {}
     jobs = [(s, t, truths.get(s), options) for s, t in network.sites.items()]
@@ -289,7 +290,8 @@ def analyse_network(network, processes: int | None = None, truths: dict | None =
                 {s: f.fit.kappa for s, f in fitted.items()},
                 mu_intercept=options.get("mu_intercept", PAPER_MODEL.mu_intercept),
                 mu_slope_per_rh_percent=options.get(
-                    "mu_slope_per_rh_percent", PAPER_MODEL.mu_slope_per_rh_percent))
+                    "mu_slope_per_rh_percent", PAPER_MODEL.mu_slope_per_rh_percent),
+                interval=options.get("interval", fitting.DEFAULT_INTERVAL))
         except SquealError as err:
             pooled_error = str(err)
     else:

@@ -331,12 +331,15 @@ class SiteSpeedCheck:
         Where alpha and beta came from: ``"given"`` or fitted to the daily counts.
     n_passes_read, n_passes_without_weather : int
         Passes read; valid passes on days without weather (not checked).
+    rejects : pandas.DataFrame
+        The rows set aside (``lenient``), passes and weather, as ``squeal days`` writes them.
     """
 
     check: object
     alpha_beta: str
     n_passes_read: int
     n_passes_without_weather: int
+    rejects: pd.DataFrame | None = None
 
 
 def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
@@ -378,4 +381,5 @@ def check_site_speed(passes_path, weather_path, tz: str | None = None, lenient: 
         source = "given"
     check = speedthreshold.check_speed_threshold(speed, squeal, rh[has], alpha, beta, sd_speed,
                                                  mu_intercept, mu_slope_per_rh_percent)
-    return SiteSpeedCheck(check, source, int(arrays.n_read), int((~has).sum()))
+    return SiteSpeedCheck(check, source, int(arrays.n_read), int((~has).sum()),
+                          site.table.rejects)

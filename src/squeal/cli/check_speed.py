@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 from squeal.cli import options, output
-from squeal.errors import SquealError
 
 
 def add_check_speed(subparsers) -> None:
@@ -33,20 +32,16 @@ def check_site_speed(args, alpha=None, beta=None, rejects_path=None):
     options (``squeal check-speed``, ``squeal report``); alpha and beta fitted unless given."""
     from squeal.analysis import site
 
-    return site.check_site_speed(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
-                                 rejects_path=rejects_path, max_speed_kmh=args.max_speed_kmh,
-                                 alpha=alpha, beta=beta, mu_intercept=args.mu0,
-                                 mu_slope_per_rh_percent=args.mu1,
+    return site.check_site_speed(options.passes_input(args), args.weather, tz=args.tz,
+                                 lenient=args.lenient, rejects_path=rejects_path,
+                                 max_speed_kmh=args.max_speed_kmh, alpha=alpha, beta=beta,
+                                 mu_intercept=args.mu0, mu_slope_per_rh_percent=args.mu1,
                                  reading=options.reading(args))
 
 
 def run_check_speed(args) -> int:
-    options.refuse_network_mode(args)
-    if (args.alpha is None) != (args.beta is None):
-        raise SquealError("check-speed: give both --alpha and --beta, or neither (fitted)")
-    options.check_site_options(args, [("--rejects", args.rejects)])
     result = check_site_speed(args, args.alpha, args.beta, rejects_path=args.rejects)
-    synthetic_input = output.is_simulated(args.passes)
+    synthetic_input = output.is_simulated(options.passes_input(args))
     out = result.check.as_dict()
     out.update({"alpha_beta": result.alpha_beta, "n_passes_read": result.n_passes_read,
                 "n_passes_without_weather": result.n_passes_without_weather,

@@ -33,17 +33,15 @@ def run_compare(args) -> int:
     from squeal.io import daytable
     from squeal.stats import rivals
 
-    options.refuse_network_mode(args)
-    options.check_site_options(args, [("--rejects", args.rejects)])
-    table = daytable.load_days(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
-                               rejects_path=args.rejects,
-                               max_speed_kmh=args.max_speed_kmh,
+    passes = options.passes_input(args)
+    table = daytable.load_days(passes, args.weather, tz=args.tz, lenient=args.lenient,
+                               rejects_path=args.rejects, max_speed_kmh=args.max_speed_kmh,
                                reading=options.reading(args))
-    kappa = site.used_passes_kappa(table, str(args.passes))
+    kappa = site.used_passes_kappa(table, str(passes))
     comparison = rivals.compare_rivals(table.days, kappa, holdout_from=args.holdout_from,
                                        bin_width_percent=args.bin_width,
                                        mu_intercept=args.mu0, mu_slope_per_rh_percent=args.mu1)
-    synthetic_input = output.is_simulated(args.passes)
+    synthetic_input = output.is_simulated(passes)
     out = comparison.as_dict()
     out.update({"kappa": kappa, "synthetic_input": synthetic_input})
     output.print_report(args.json, out, [

@@ -6,6 +6,7 @@ from __future__ import annotations
 import sys
 
 from squeal.cli import options, output, sites
+from squeal.cli.parser import typed
 from squeal.errors import SquealError
 
 
@@ -23,7 +24,10 @@ def add_days(subparsers) -> None:
         ),
     )
     options.add_site_input_arguments(p)
-    p.add_argument("--out", metavar="days.csv", help="write the per-day table here")
+    options.add_network_arguments(p)
+    p.add_argument("--out", metavar="days.csv",
+                   help="write the per-day table here (format by the name: "
+                        f"{', '.join(options.OUTPUT_SUFFIXES)}); default: CSV on stdout")
     add_rail_arguments(p)
     p.set_defaults(func=run_days)
 
@@ -53,25 +57,20 @@ def add_rail_arguments(p) -> None:
 
 
 def rail_temperature_assumption(args):
-    """The rail-temperature assumption of ``squeal days --rh-at rail`` (None for air)."""
+    """The rail-temperature assumption of ``squeal days --rh-at rail`` (None for air); which
+    options combine is :mod:`squeal.cli.validate`'s, the values' ranges are checked here."""
     from squeal.physics.railtemperature import RailTemperatureAssumption
 
-    offset = getattr(args, "rail_offset_c", None)
-    excess = getattr(args, "rail_day_excess_c", None)
-    deficit = getattr(args, "rail_night_deficit_c", None)
-    sun = tuple(getattr(args, "rail_sun_hours", (6.0, 18.0)))
-    given = [n for n, v in (("--rail-offset-c", offset), ("--rail-day-excess-c", excess),
-                            ("--rail-night-deficit-c", deficit)) if v is not None]
     if getattr(args, "rh_at", "air") != "rail":
-        if given or sun != (6.0, 18.0):
-            raise SquealError(f"days: {(given or ['--rail-sun-hours'])[0]} needs --rh-at rail")
         return None
+    offset, excess, deficit = args.rail_offset_c, args.rail_day_excess_c, args.rail_night_deficit_c
+    sun = tuple(args.rail_sun_hours)
     for name, value in (("--rail-offset-c", offset), ("--rail-day-excess-c", excess),
                         ("--rail-night-deficit-c", deficit)):
         if value is not None and not -30.0 <= value <= 40.0:
             raise SquealError(f"days: {name} must be within -30 to 40 degC, got {value:g}")
     if offset is not None:
-        if excess is not None or deficit is not None or sun != (6.0, 18.0):
+        if excess is not None or deficit is not None or typed(args, "rail_sun_hours"):
             raise SquealError("days: give --rail-offset-c, or --rail-day-excess-c with "
                               "--rail-night-deficit-c (and --rail-sun-hours), not both")
         return RailTemperatureAssumption.constant(offset)
@@ -88,29 +87,20 @@ def rail_temperature_assumption(args):
 def run_days(args) -> int:
     from squeal.io import daytable
 
-    rail_temperature = rail_temperature_assumption(args)
     if options.network_mode(args):
-        if rail_temperature is not None:
-            raise SquealError("days: --rh-at rail reads one site's BoM half-hourly files; it "
-                              "does not combine with --by site or --engine")
         return sites.run_days_network(args)
-    options.check_lenient(args)
-    options.check_site_outputs(args, [("--out", args.out), ("--rejects", args.rejects)])
-    table = daytable.load_days(args.passes, args.weather, tz=args.tz, lenient=args.lenient,
-                               rejects_path=args.rejects,
-                               max_speed_kmh=args.max_speed_kmh,
-                               rail_temperature=rail_temperature,
+    passes = options.passes_input(args)
+    table = daytable.load_days(passes, args.weather, tz=args.tz, lenient=args.lenient,
+                               rejects_path=args.rejects, max_speed_kmh=args.max_speed_kmh,
+                               rail_temperature=rail_temperature_assumption(args),
                                reading=options.reading(args))
     if table.n_passes_used == 0:
-        raise SquealError(f"{args.passes}: no pass falls on a day with weather, so the day "
+        raise SquealError(f"{passes}: no pass falls on a day with weather, so the day "
                           f"table would be empty ({table.n_passes_without_weather} valid passes "
                           f"on {table.n_days_without_weather} days without weather; "
                           f"{table.n_weather_days} weather days)")
-    if args.out:
-        daytable.write_days(table.days, args.out)
-    else:
-        daytable.write_days(table.days, sys.stdout)
-    if output.is_simulated(args.passes):
-        print(output.SYNTHETIC_NOTE, file=sys.stderr)
-    print(table.summary(), file=sys.stderr)
+    daytable.write_days(table.days, args.out or sys.stdout)
+    if output.is_simulated(passes):
+        output.say(output.SYNTHETIC_NOTE)
+    output.say(table.summary())
     return 0

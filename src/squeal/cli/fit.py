@@ -24,6 +24,7 @@ def add_fit(subparsers) -> None:
         ),
     )
     options.add_site_input_arguments(p)
+    options.add_network_arguments(p)
     options.add_bin_width_argument(p)
     p.add_argument("--method", choices=("bins", "mle"), default="bins",
                    help="bins: least squares of the bin means (the paper's); mle: binomial "
@@ -43,8 +44,8 @@ def analyse_site(args, methods, holdout_from=None):
     fit options (``squeal fit``, ``squeal report``), by each of ``methods``."""
     from squeal.analysis import site
 
-    return site.analyse_site(args.passes, args.weather, methods=methods, tz=args.tz,
-                             lenient=args.lenient, rejects_path=args.rejects,
+    return site.analyse_site(options.passes_input(args), args.weather, methods=methods,
+                             tz=args.tz, lenient=args.lenient, rejects_path=args.rejects,
                              bin_width_percent=args.bin_width, mu_intercept=args.mu0,
                              mu_slope_per_rh_percent=args.mu1, holdout_from=holdout_from,
                              max_speed_kmh=args.max_speed_kmh, interval=args.interval,
@@ -52,14 +53,11 @@ def analyse_site(args, methods, holdout_from=None):
 
 
 def run_fit(args) -> int:
-    if args.plot:
-        output.plot_format(args.plot)
     if options.network_mode(args):
         return sites.run_fit_network(args)
-    options.check_site_options(args, [("--rejects", args.rejects), ("--plot", args.plot)])
     result = analyse_site(args, (args.method,), args.holdout_from)[args.method]
     if args.plot:
         output.write_fit_plot(result, args.plot, output.site_name(args.passes),
-                              synthetic=output.is_simulated(args.passes))
+                              synthetic=output.is_simulated(options.passes_input(args)))
     print(result.to_json() if args.json else result.summary())
     return 0

@@ -1,9 +1,8 @@
 """The options several subcommands share, their argument types, and their up-front checks.
 
-Every check here runs before anything is read: a refused run has touched no file. The checks of
-the fit options (bins, the friction line of eq 14), of ``--lenient``/``--rejects`` and of the
-outputs against every input live here once, and ``fit``, ``compare`` and ``check-speed`` call
-:func:`check_site_options`.
+Every check here runs before anything is read (:mod:`squeal.cli.validate` calls them): a
+refused run has touched no file. The checks of the fit options (bins, the friction line of
+eq 14) and of the outputs against every input live here once.
 """
 
 from __future__ import annotations
@@ -70,12 +69,17 @@ def iso_date(text: str):
 
 
 class _InputPathsAction(argparse.Action):
-    """``--passes PATH...``: the paths as given (:class:`squeal.io.inputs.InputPaths`)."""
+    """``--passes PATH...``: the paths as given (:class:`squeal.io.inputs.InputPaths`); the
+    option accumulates, ``--passes a --passes b`` is ``--passes a b``."""
+
+    accumulates = True  # for squeal.cli.parser: typed twice is not refused
 
     def __call__(self, parser, namespace, values, option_string=None):
         from squeal.io.inputs import InputPaths
 
-        setattr(namespace, self.dest, InputPaths(values))
+        earlier = getattr(namespace, self.dest, None)
+        specs = earlier.specs if isinstance(earlier, InputPaths) else ()
+        setattr(namespace, self.dest, InputPaths([*specs, *values]))
 
 
 def _format_file(read, text: str) -> str:
@@ -128,19 +132,6 @@ def add_reader_arguments(p) -> None:
                         "two axles of one train in one second at one speed look alike)")
 
 
-def refuse_reader_options_in_network(args) -> None:
-    """Format files, --weather-tz and --drop-repeats read one site's files: a network run
-    (--by site, an engine, --sites, a folder of site=<id> folders) refuses them rather than
-    ignore them (--min-readings it takes)."""
-    given = [f"--{k.replace('_', '-')}" for k, default in (
-        ("passes_format", None), ("weather_format", None), ("weather_tz", None),
-        ("drop_repeats", False)) if getattr(args, k, default) != default]
-    if given:
-        raise SquealError(f"{args.command}: {given[0]} reads one site's files; it does not "
-                          "combine with --by site, --engine duckdb/dask, --sites or a folder "
-                          "of site=<id> folders")
-
-
 def reading(args):
     """The :class:`squeal.io.inputs.ReadOptions` of a run's options."""
     from squeal.io.inputs import read_options
@@ -149,26 +140,41 @@ def reading(args):
 
 
 def add_site_input_arguments(p) -> None:
-    """The input options shared by ``squeal days`` and ``squeal fit`` (both read through
-    :func:`squeal.io.daytable.load_days`, so their checks and errors are the same)."""
+    """The input options of every subcommand that reads a site's files (``days``, ``fit``,
+    ``compare``, ``check-speed``, ``report``: all read through
+    :func:`squeal.io.daytable.load_days`'s checks, so their errors are the same).
+    ``--passes`` and ``--weather`` accumulate: ``--weather a --weather b`` is ``--weather a
+    b``. The network options are :func:`add_network_arguments`', for the commands that take
+    them."""
     p.add_argument("--passes", required=True, metavar="PATH", nargs="+",
                    action=_InputPathsAction,
                    help="axle passes, CSV or Parquet (timestamp, speed_kmh, squeal): files, "
                         "folders of them or patterns such as 'exports/*.csv', read as one site "
                         "in order")
-    p.add_argument("--weather", required=True, nargs="+", metavar="PATH",
+    p.add_argument("--weather", required=True, nargs="+", action="extend", metavar="PATH",
                    help="weather file(s): daily, sub-daily, or BoM formats (detected)")
-    p.add_argument("--tz", metavar="ZONE",
+    p.add_argument("--tz", type=zone, metavar="ZONE",
                    help="the site's time zone, e.g. Australia/Adelaide (days are local days)")
     p.add_argument("--lenient", action="store_true",
                    help="set malformed rows aside instead of stopping (needs --rejects)")
     p.add_argument("--rejects", metavar="PATH",
-                   help="with --lenient, write the rejected rows and their reasons here")
+                   help="with --lenient, write the rejected rows and their reasons here "
+                        f"({', '.join(OUTPUT_SUFFIXES)}, by the name)")
     p.add_argument("--max-speed-kmh", type=positive_float, default=250.0, metavar="KMH",
                    help="ceiling of a plausible axle-pass speed [km/h]: faster rows are bad "
                         "rows (default: %(default)s)")
     add_reader_arguments(p)
-    add_network_arguments(p)
+
+
+def passes_input(args):
+    """What ``--passes`` names, as the readers take it (:class:`squeal.io.inputs.InputPaths`:
+    files, folders, patterns)."""
+    return args.passes
+
+
+#: The table formats an output may have, chosen by its name (any case):
+#: :func:`squeal.io.safeio.table_format`.
+OUTPUT_SUFFIXES = (".csv", ".csv.gz", ".parquet")
 
 
 def add_network_arguments(p) -> None:
@@ -177,7 +183,8 @@ def add_network_arguments(p) -> None:
                    help="one table (days) or fit (fit) per site; --passes may then be a folder "
                         "of Parquet files below site=<id>/ folders")
     p.add_argument("--sites", metavar="sites.csv",
-                   help="site,tz: each site's time zone (--tz is the zone of sites not listed)")
+                   help="with --by site: site,tz, each site's time zone (--tz is the zone of "
+                        "sites not listed)")
     p.add_argument("--engine", choices=("auto", "pandas", "duckdb", "dask"), default="auto",
                    help="auto: duckdb for a folder, pandas for one file (default: %(default)s)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
@@ -252,14 +259,6 @@ def check_model_options(args) -> None:
                           f"{MIN_FRICTION_CHANGE:g} over 0-100 %RH: beta cannot be fitted")
 
 
-def check_lenient(args) -> None:
-    if args.lenient and not args.rejects:
-        raise SquealError(f"{args.command}: --lenient needs --rejects PATH "
-                          "(where the rejected rows go)")
-    if args.rejects and not args.lenient:
-        raise SquealError(f"{args.command}: --rejects needs --lenient")
-
-
 def check_site_outputs(args, outputs, extra_inputs=()) -> None:
     """Before anything is read: refuse an output (``(option, path)`` pairs) that is an input
     (passes, weather, the campaign's truth.json), another output, or cannot be a file
@@ -317,17 +316,9 @@ def refuse_inside_network(out) -> None:
                               "later run would read it as data: choose a folder outside it")
 
 
-def check_site_options(args, outputs) -> None:
-    """The up-front checks of a run that fits one site's files (``fit``, ``compare``,
-    ``check-speed``), in this order: the fit options (:func:`check_model_options`),
-    ``--lenient``/``--rejects`` (:func:`check_lenient`) and the outputs against every input
-    (:func:`check_site_outputs`)."""
-    check_model_options(args)
-    check_lenient(args)
-    check_site_outputs(args, outputs)
-
-
 def network_mode(args) -> bool:
+    """Whether ``days``/``fit`` read through the network engines (:mod:`squeal.io.engines`):
+    ``--by site``, ``--engine duckdb|dask``, ``--sites`` or a passes folder."""
     from pathlib import Path
 
     from squeal.io.inputs import specs_of
@@ -336,11 +327,3 @@ def network_mode(args) -> bool:
     folder = len(specs) == 1 and Path(specs[0]).is_dir()
     return (args.by == "site" or args.engine in ("duckdb", "dask") or args.sites is not None
             or (folder and any(Path(specs[0]).glob("site=*"))))
-
-
-def refuse_network_mode(args) -> None:
-    """compare and check-speed analyse one site's files: no --by site, engines or folders."""
-    if network_mode(args):
-        raise SquealError(f"{args.command}: reads one site's passes file; --by site, --engine "
-                          "duckdb/dask, --sites and a passes folder are for 'squeal days' and "
-                          "'squeal fit'")

@@ -1,9 +1,15 @@
 """What the subcommands print or write besides the library's result objects: the note on
-synthetic input, one report as text or JSON, and the Figure-7 plot of ``squeal fit --plot``."""
+synthetic input, one report as text or JSON, the account on standard error, the rejects file
+and the Figure-7 plot of ``squeal fit --plot``.
+
+Results go to standard output, everything else (the account, notes) to standard error through
+:func:`say`: a closed standard error drops those lines, never sends them into the result.
+"""
 
 from __future__ import annotations
 
 import json
+import sys
 
 from squeal.errors import SquealError
 
@@ -24,12 +30,22 @@ def print_report(as_json: bool, record: dict, lines, synthetic: bool,
         print(line)
 
 
-def is_simulated(passes_path) -> bool:
-    """A ``squeal simulate`` campaign's truth.json beside the passes (read without importing
-    the generator, which is slow to import)."""
+def say(text) -> None:
+    """Print ``text`` (a line, or an object's text) on standard error; nothing if it is closed
+    (``2>&-``: Python's ``print`` would otherwise write it to standard output)."""
+    if sys.stderr is not None:
+        print(text, file=sys.stderr)
+
+
+def is_simulated(passes) -> bool:
+    """A ``squeal simulate`` campaign's truth.json beside the passes (a path, or the list
+    ``--passes`` gives: beside any of them), read without importing the generator, which is
+    slow to import."""
     from squeal.io import manifest
 
-    return manifest.truth_beside(passes_path) is not None
+    paths = [passes] if isinstance(passes, (str, bytes)) or not hasattr(passes, "__iter__") \
+        else list(passes)
+    return any(manifest.truth_beside(p) is not None for p in paths)
 
 
 def site_name(passes) -> str:
@@ -98,15 +114,18 @@ def save_figure(fig, path: str) -> None:
         plt.close(fig)
 
 
-def plot_format(path: str) -> str:
-    """The image format named by the plot file's suffix (png, pdf, svg, ...), else an error."""
-    import matplotlib
-    from matplotlib.backend_bases import FigureCanvasBase
+#: The image formats ``--plot`` writes, by the file name's suffix: those matplotlib writes by
+#: itself (no LaTeX, which pgf needs to measure text, and no other program).
+PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
 
-    matplotlib.use("Agg")
-    suffix = path.rsplit(".", 1)[-1].lower() if "." in path.rsplit("/", 1)[-1] else ""
-    formats = FigureCanvasBase.get_supported_filetypes()
-    if suffix not in formats:
-        raise SquealError(f"--plot {path}: name the file with an image suffix "
-                          f"({', '.join(sorted(formats))})")
+
+def plot_format(path: str) -> str:
+    """The image format named by the plot file's suffix (:data:`PLOT_FORMATS`, any case), else
+    a one-line error."""
+    name = str(path).rsplit("/", 1)[-1]
+    suffix = name.rsplit(".", 1)[-1].lower() if "." in name else ""
+    if suffix not in PLOT_FORMATS:
+        why = f"{suffix} is not an image format squeal writes; " if suffix else ""
+        raise SquealError(f"--plot {path}: {why}name the file with an image suffix "
+                          f"({', '.join(PLOT_FORMATS)})")
     return suffix

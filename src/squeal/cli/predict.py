@@ -22,8 +22,8 @@ def add_predict(subparsers) -> None:
             "with kappa = <V>/(sqrt2 sigma_V) (eq 15). Defaults are the paper's values."
         ),
     )
-    p.add_argument("--rh", type=options.rh_percent, nargs="+", required=True, metavar="PERCENT",
-                   help="relative humidity values [%%], 0-100")
+    p.add_argument("--rh", type=options.rh_percent, nargs="+", action="extend", required=True,
+                   metavar="PERCENT", help="relative humidity values [%%], 0-100")
     p.add_argument("--mean-speed-kmh", type=options.positive_float,
                    default=models.PAPER_MODEL.mean_speed_kmh,
                    help="mean pass speed <V> [km/h], > 0 (default: %(default)s, the paper's)")

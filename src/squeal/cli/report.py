@@ -29,6 +29,7 @@ def add_report(subparsers) -> None:
         ),
     )
     options.add_site_input_arguments(p)
+    options.add_network_arguments(p)
     options.add_bin_width_argument(p)
     options.add_mu_line_arguments(p)
     options.add_interval_argument(p)
@@ -61,35 +62,31 @@ def pdf_path(out: str) -> Path:
     return Path(out).with_suffix(".pdf")
 
 
-def check_report_options(args) -> list[tuple[str, object]]:
-    """Every check before anything is read; returns the outputs (``(option, path)``)."""
+def check_report_options(args) -> None:
+    """The report's own checks before anything is read (:mod:`squeal.cli.validate` makes
+    those it shares with ``squeal fit``)."""
     if not args.title.strip():
         raise SquealError("report: --title must not be empty")
     if Path(args.out).suffix.lower() not in HTML_SUFFIXES:
         raise SquealError(f"report: --out {args.out}: name the report with .html")
-    outputs = [("--out", args.out), ("--rejects", args.rejects)]
-    if args.pdf:
-        outputs.append(("--pdf", str(pdf_path(args.out))))
-    options.check_model_options(args)
-    if options.network_mode(args):
-        from squeal.cli import sites
-
-        sites.check_network_options(args, outputs)
-    else:
-        options.check_site_outputs(args, outputs)
-        options.check_lenient(args)
     if args.pdf:
         from squeal.report import pdf
 
         pdf.check_printer()
-    return outputs
+
+
+def report_outputs(args) -> list[tuple[str, object]]:
+    """The report's files besides ``--rejects`` (``(option, path)``)."""
+    return [("--out", args.out)] + ([("--pdf", str(pdf_path(args.out)))] if args.pdf else [])
 
 
 def run_report(args) -> int:
     from squeal import report
+    from squeal.io import safeio
 
-    check_report_options(args)
-    notebook = report.execute(args.report_argv, progress=sys.stderr.isatty())
+    # the notebook's kernel writes --rejects where this run commits it from, with the report
+    staged = {str(args.rejects): str(safeio.staged_path(args.rejects))} if args.rejects else {}
+    notebook = report.execute(args.report_argv, progress=sys.stderr.isatty(), staged=staged)
     report.write_html(notebook, args.title.strip(), args.out)
     print(args.out)
     if args.pdf:

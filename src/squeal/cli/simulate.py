@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import sys
-
-from squeal.cli import options, sites
+from squeal.cli import options, output, sites
 from squeal.errors import SquealError
 
 
@@ -53,6 +51,6 @@ def run_simulate(args) -> int:
         raise SquealError(f"{args.out}: cannot write: {err.strerror or err}") from None
     for path in paths.values():
         print(path)
-    print(f"{len(campaign.passes):,} synthetic axle passes over {len(campaign.weather):,} days",
-          file=sys.stderr)
+    output.say(f"{len(campaign.passes):,} synthetic axle passes over "
+               f"{len(campaign.weather):,} days")
     return 0

@@ -11,43 +11,41 @@ from squeal.cli import options, output
 from squeal.errors import SquealError
 
 
-def load_network(args, outputs):
-    from squeal.io import engines
-
-    check_network_options(args, outputs)
-    net = engines.load_network_days(
-        args.passes, args.weather, sites_path=args.sites, tz=args.tz, lenient=args.lenient,
-        rejects_path=args.rejects, engine=args.engine, scheduler=args.scheduler,
-        workers=args.workers or engines.default_workers(), max_speed_kmh=args.max_speed_kmh,
-        min_readings=args.min_readings)
-    if args.by != "site" and len(net.sites) != 1:
-        raise SquealError(f"{args.passes}: the passes hold {len(net.sites)} sites "
-                          f"({', '.join(list(net.sites)[:5])}...): give --by site")
-    return net
-
-
 def check_network_options(args, outputs) -> None:
-    """The up-front checks of a network run (before anything is read): --lenient/--rejects,
-    the outputs against every input and outside the passes and weather folders, the Dask
-    options."""
-    options.check_lenient(args)
-    options.refuse_reader_options_in_network(args)
-    if args.sites:
-        outputs_inputs = [("--sites", args.sites)]
-    else:
-        outputs_inputs = []
-    options.check_site_outputs(args, outputs, extra_inputs=outputs_inputs)
-    refuse_outputs_inside("passes", args.passes, outputs)
+    """The up-front checks of a network run's outputs (``(option, path)`` pairs) and engine
+    options (:mod:`squeal.cli.validate`): no output is an input (``--sites`` too) or inside
+    the passes or a weather folder, and no more local Dask workers than
+    :func:`max_local_workers`."""
+    extra = [("--sites", args.sites)] if args.sites else []
+    options.check_site_outputs(args, outputs, extra_inputs=extra)
+    from squeal.io.inputs import specs_of
+
+    for p in specs_of(args.passes):
+        refuse_outputs_inside("passes", p, outputs)
     for w in args.weather:
         refuse_outputs_inside("weather", w, outputs)
-    if args.engine != "dask" and (args.scheduler or args.workers):
-        raise SquealError(f"{args.command}: --scheduler and --workers need --engine dask")
-    if args.scheduler and args.workers:
-        raise SquealError(f"{args.command}: give --scheduler or --workers, not both")
     if args.workers and args.workers > max_local_workers():
         raise SquealError(f"{args.command}: --workers {args.workers} is more than "
                           f"{max_local_workers()} local worker processes (4 per CPU); for "
                           "more, start a cluster and give --scheduler")
+
+
+def load_network(args):
+    """The network's day tables with this run's input options
+    (:func:`squeal.io.engines.load_network_days`; ``squeal days``, ``squeal fit``, ``squeal
+    report``), its options checked already (:mod:`squeal.cli.validate`)."""
+    from squeal.io import engines
+
+    passes = options.passes_input(args)
+    net = engines.load_network_days(
+        passes, args.weather, sites_path=args.sites, tz=args.tz, lenient=args.lenient,
+        rejects_path=args.rejects, engine=args.engine, scheduler=args.scheduler,
+        workers=args.workers or engines.default_workers(), max_speed_kmh=args.max_speed_kmh,
+        min_readings=args.min_readings)
+    if args.by != "site" and len(net.sites) != 1:
+        raise SquealError(f"{passes}: the passes hold {len(net.sites)} sites "
+                          f"({', '.join(list(net.sites)[:5])}...): give --by site")
+    return net
 
 
 def max_local_workers() -> int:
@@ -91,7 +89,7 @@ def refuse_outputs_inside(what: str, folder, outputs) -> None:
 def run_days_network(args) -> int:
     from squeal.io import daytable, engines
 
-    net = load_network(args, [("--out", args.out), ("--rejects", args.rejects)])
+    net = load_network(args)
     if args.by == "site":
         engines.write_site_days(net.days, args.out or sys.stdout)
         summary = net.summary()
@@ -99,21 +97,21 @@ def run_days_network(args) -> int:
         (table,) = net.sites.values()
         daytable.write_days(table.days, args.out or sys.stdout)
         summary = table.summary()
-    if output.is_simulated(args.passes):
-        print(output.SYNTHETIC_NOTE, file=sys.stderr)
-    print(summary, file=sys.stderr)
+    if output.is_simulated(options.passes_input(args)):
+        output.say(output.SYNTHETIC_NOTE)
+    output.say(summary)
     return 0
 
 
 def run_fit_network(args) -> int:
     from squeal.analysis import network_analysis
 
-    options.check_model_options(args)
-    net = load_network(args, [("--rejects", args.rejects), ("--plot", args.plot)])
-    synthetic_input = output.is_simulated(args.passes)
+    net = load_network(args)
+    passes = options.passes_input(args)
+    synthetic_input = output.is_simulated(passes)
     if args.by != "site":
         (site, table), = net.sites.items()
-        fit = network_analysis.fit_one_site(table, str(args.passes),
+        fit = network_analysis.fit_one_site(table, str(passes),
                                             **network_fit_options(args, args.method))
         if args.plot:
             output.write_fit_plot(fit, args.plot, site, synthetic=synthetic_input)
@@ -146,10 +144,11 @@ def analyse_network(args, net, method: str):
     from squeal.analysis import network_analysis
     from squeal.io import network
 
-    synthetic_input = output.is_simulated(args.passes)
-    truths = network.site_truths(args.passes) if synthetic_input else {}
+    passes = options.passes_input(args)
+    synthetic_input = output.is_simulated(passes)
+    truths = network.site_truths(passes) if synthetic_input else {}
     return network_analysis.analyse_network(
-        net, truths=truths, pooled_truth=network.pooled_truth(args.passes) if synthetic_input
+        net, truths=truths, pooled_truth=network.pooled_truth(passes) if synthetic_input
         else None, **network_fit_options(args, method))
 
 
@@ -181,8 +180,6 @@ def run_simulate_network(args) -> int:
     from squeal.io import network
     from squeal.studies import network as synthetic_network
 
-    if args.format != "parquet" or args.weather != "daily":
-        raise SquealError("simulate: --sites writes Parquet passes and daily weather only")
     if args.sites > MAX_SIMULATED_SITES:
         raise SquealError(f"simulate: --sites {args.sites} is more than "
                           f"{MAX_SIMULATED_SITES} synthetic sites")
@@ -196,5 +193,5 @@ def run_simulate_network(args) -> int:
     for path in paths.values():
         print(path)
     truth = network.read_truth(paths["truth"])
-    print(f"{truth['n_passes']:,} synthetic axle passes at {args.sites:,} sites", file=sys.stderr)
+    output.say(f"{truth['n_passes']:,} synthetic axle passes at {args.sites:,} sites")
     return 0

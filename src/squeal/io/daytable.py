@@ -422,7 +422,9 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
 
 
 def write_rejects(rejects: pd.DataFrame, path) -> None:
-    """Write rejected rows as CSV: ``file,line,column,reason,value`` (line = row for Parquet).
+    """Write rejected rows: ``file,line,column,reason,value`` (line = row for Parquet), in the
+    format the name asks for (:func:`squeal.io.safeio.write_table`: ``.csv``, ``.csv.gz``,
+    ``.parquet``).
 
     Atomic (:func:`squeal.io.safeio.atomic_output`): an earlier file at ``path`` is replaced only by
     a complete new one. File names that are not UTF-8 are written as :func:`shown_path` shows
@@ -430,28 +432,28 @@ def write_rejects(rejects: pd.DataFrame, path) -> None:
     """
     rejects = rejects.copy()
     rejects["file"] = [shown_path(f) for f in rejects["file"]]
-    with safeio.atomic_output(path, create_parents=True) as f:
-        rejects.to_csv(f, index=False, lineterminator="\n")
+    safeio.write_table(rejects, path, "--rejects")
 
 
 
 def write_days(days: pd.DataFrame, path_or_buffer) -> None:
-    """Write the per-day table as CSV with ISO dates (``date`` as ``YYYY-MM-DD``).
+    """Write the per-day table with ISO dates: to a path in the format its name asks for
+    (:func:`squeal.io.safeio.write_table`: CSV, gzip CSV or Parquet, atomically), to a buffer as
+    CSV. Numbers in CSV have 6 significant digits, in Parquet full precision.
 
-    A path is written atomically (:func:`squeal.io.safeio.atomic_output`). A table holding a
-    non-finite number is refused (:class:`~squeal.errors.SquealError`): no ``inf`` or ``nan``
-    ever reaches the file.
+    A table holding a non-finite number is refused (:class:`~squeal.errors.SquealError`): no
+    ``inf`` or ``nan`` ever reaches the file.
     """
     numbers = days.select_dtypes("number").to_numpy(dtype=float)
     if numbers.size and not np.isfinite(numbers).all():
         raise SquealError("the per-day table holds a non-finite number; nothing written")
+    if isinstance(path_or_buffer, (str, Path)):
+        safeio.write_table(days, path_or_buffer, "--out", float_format="%.6g",
+                           date_columns=("date",))
+        return
     out = days.copy()
     out["date"] = pd.DatetimeIndex(out["date"]).strftime("%Y-%m-%d")
-    if isinstance(path_or_buffer, (str, Path)):
-        with safeio.atomic_output(path_or_buffer, create_parents=True) as f:
-            out.to_csv(f, index=False, lineterminator="\n", float_format="%.6g")
-    else:
-        out.to_csv(path_or_buffer, index=False, lineterminator="\n", float_format="%.6g")
+    out.to_csv(path_or_buffer, index=False, lineterminator="\n", float_format="%.6g")
 
 
 def days_from_csv(path_or_buffer) -> pd.DataFrame:

@@ -12,9 +12,23 @@ Three guarantees every ``squeal`` command relies on:
   is removed and an earlier output stays exactly as it was. The temporary's name starts with a
   dot and ends in ``.tmp``, so even a run killed with SIGKILL leaves nothing a later run takes
   for an output.
-- **Signals.** :func:`handle_signals` turns SIGINT and SIGTERM into :class:`Interrupted`, which
-  unwinds the stack (removing temporaries) and which the command line reports as one line,
-  ``squeal: interrupted``, with exit status 128 + signal number (130, 143).
+- **Signals.** :func:`handle_signals` turns SIGINT, SIGTERM and SIGHUP (:data:`SIGNALS`: Ctrl-C,
+  ``kill``, a closed terminal) into :class:`Interrupted`, which unwinds the stack (removing
+  temporaries) and which the command line reports as one line, ``squeal: interrupted``, with
+  exit status 128 + signal number (130, 143, 129).
+
+Two more that a command's outputs rely on together:
+
+- **Outputs commit together.** Within :func:`commit_together` (``squeal`` runs every command
+  in one), :func:`atomic_output` leaves each complete temporary in place and the block's end
+  renames them all, with the signals held back for those few renames; a block that fails in
+  any way (an error, a signal, standard output that cannot be written) removes them all. So a
+  failed run changes no earlier output, the rejects file included, and a successful one
+  replaces all of its outputs.
+- **The name says the format.** :func:`table_format` reads a table output's format from its
+  name, any case: ``.csv``, ``.csv.gz`` (gzip, reproducible: no time stamp or name in its
+  header) or ``.parquet``; any other name is refused before anything is read, and
+  :func:`write_table` writes exactly that format.
 """
 
 from __future__ import annotations
@@ -33,9 +47,13 @@ from squeal.errors import SquealError
 #: Suffix of every temporary file or folder (never a name squeal reads by itself).
 TEMP_SUFFIX = ".tmp"
 
+#: The signals that end a run as :class:`Interrupted`: Ctrl-C, ``kill``, a closed terminal.
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
 
 class Interrupted(BaseException):
-    """SIGINT or SIGTERM arrived; unwinds like KeyboardInterrupt, ``signum`` says which."""
+    """SIGINT, SIGTERM or SIGHUP arrived; unwinds like KeyboardInterrupt, ``signum`` says
+    which."""
 
     def __init__(self, signum: int):
         self.signum = signum
@@ -83,7 +101,7 @@ def unraisable_hook(default):
 
 @contextlib.contextmanager
 def handle_signals() -> Iterator[None]:
-    """Within the block, SIGINT and SIGTERM raise :class:`Interrupted` (main thread only; also
+    """Within the block, the :data:`SIGNALS` raise :class:`Interrupted` (main thread only; also
     when first raised in a finalizer, :func:`unraisable_hook`)."""
     import sys
 
@@ -92,7 +110,7 @@ def handle_signals() -> Iterator[None]:
     previous_hook = sys.unraisablehook
     sys.unraisablehook = unraisable_hook(previous_hook)
     try:
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        for sig in SIGNALS:
             previous[sig] = signal.signal(sig, raise_interrupted)
     except ValueError:  # not the main thread: leave signals alone
         pass
@@ -234,14 +252,23 @@ def atomic_output(path, mode: str = "w", create_parents: bool = False, **open_kw
         raise ValueError("mode must be 'w' or 'wb'")
     path = Path(path)
     target = Path(os.path.realpath(path))
+    target = _STAGED.get(str(target), target)  # written for another process to commit
+    pending, folder = _PENDING, None
     try:
         if create_parents:
             target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(**_temporary_name(target))
+        if pending is None:
+            fd, tmp = tempfile.mkstemp(**_temporary_name(target))
+            tmp = Path(tmp)
+        else:  # the target's own name, in a hidden folder: readable as what it is until then
+            folder = Path(tempfile.mkdtemp(**_temporary_name(target, "staged.")))
+            tmp = folder / target.name
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except OSError as err:
+        if folder is not None:
+            _remove(folder)
         raise _write_error(path, err) from None
-    tmp = Path(tmp)
-    with _removed_on_failure(tmp, path):
+    with _removed_on_failure(folder or tmp, path):
         try:
             os.fchmod(fd, 0o666 & ~_umask())
             if mode == "w":
@@ -255,8 +282,119 @@ def atomic_output(path, mode: str = "w", create_parents: bool = False, **open_kw
             yield f
             f.flush()
             os.fsync(f.fileno())
+        if pending is not None:  # inside commit_together: renamed at its end
+            pending.append((tmp, target, path, folder))
+            return
         os.replace(tmp, target)
         _fsync_directory(target.parent)
+
+
+#: The (temporary, target, path as given, staging folder or None) renames that
+#: :func:`atomic_output` and :func:`staged_path` left to the innermost :func:`commit_together`
+#: block; None outside one.
+_PENDING: list | None = None
+
+
+@contextlib.contextmanager
+def commit_together() -> Iterator[None]:
+    """Within the block, :func:`atomic_output` writes each output to its temporary and leaves
+    it there; when the block ends normally every temporary is renamed onto its target (with
+    :data:`SIGNALS` held back until all are in place), and when it fails in any way every
+    temporary is removed and no target has changed. Blocks nest: an inner block commits into
+    the outer one's set."""
+    global _PENDING
+    outer, pending = _PENDING, []
+    _PENDING = pending
+    try:
+        yield
+    except BaseException:
+        _PENDING = outer
+        for tmp, _, _, folder in pending:
+            _remove_temporary(tmp, folder)
+        raise
+    _PENDING = outer
+    if outer is not None:
+        outer.extend(pending)
+        return
+    _commit(pending)
+
+
+def staged_path(path) -> Path:
+    """Where another process (a notebook's kernel) should write the output ``path``: inside a
+    :func:`commit_together` block, a file of the same name in a hidden temporary folder beside
+    ``path``, renamed onto ``path`` when the block ends (if it was written) and removed if the
+    block fails; outside one, ``path`` itself."""
+    path = Path(path)
+    if _PENDING is None:
+        return path
+    target = Path(os.path.realpath(path))
+    try:
+        folder = Path(tempfile.mkdtemp(**_temporary_name(target, "staged.")))
+    except OSError as err:
+        raise _write_error(path, err) from None
+    staged = folder / target.name
+    _PENDING.append((staged, target, path, folder))
+    return staged
+
+
+#: Output (real path) -> where this process writes it instead (:func:`stage_outputs`).
+_STAGED: dict[str, Path] = {}
+
+
+def stage_outputs(staged: dict) -> None:
+    """In a process that writes an output another process commits (the report notebook's
+    kernel): :func:`atomic_output` writes each ``path`` of ``staged`` (path -> staged path,
+    from the other process's :func:`staged_path`) to its staged path instead."""
+    for path, to in staged.items():
+        _STAGED[os.path.realpath(path)] = Path(to)
+
+
+def pending_path(path) -> Path:
+    """Where the complete content of the output ``path`` is now: its staged file, of the same
+    name, while a :func:`commit_together` block has not yet renamed it; else ``path``. (For a
+    run that reads back what it has written, such as a page it prints to PDF.)"""
+    target = Path(os.path.realpath(path))
+    for tmp, pending_target, _, _ in reversed(_PENDING or []):
+        if pending_target == target and tmp.is_file():
+            return tmp
+    return Path(path)
+
+
+def _remove_temporary(tmp: Path, folder: Path | None) -> None:
+    """Remove a pending temporary, and its staging folder if it has one."""
+    _remove(folder if folder is not None else tmp)
+
+
+def _commit(pending: list) -> None:
+    """Rename each pending temporary onto its target, signals held back meanwhile (a staged
+    output its writer never wrote is skipped)."""
+    held = _hold_signals()
+    try:
+        for k, (tmp, target, path, folder) in enumerate(pending):
+            try:
+                if folder is None or tmp.is_file():
+                    os.replace(tmp, target)
+            except OSError as err:
+                for rest, _, _, rest_folder in pending[k:]:
+                    _remove_temporary(rest, rest_folder)
+                raise _write_error(path, err) from None
+            if folder is not None:
+                _remove(folder)
+        for parent in dict.fromkeys(target.parent for _, target, _, _ in pending):
+            _fsync_directory(parent)
+    finally:
+        if held:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, SIGNALS)
+
+
+def _hold_signals() -> bool:
+    """Block :data:`SIGNALS` in this thread (delivered when unblocked); False where that
+    cannot be done."""
+    try:
+        signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    except (AttributeError, OSError, ValueError):
+        return False
+    return True
 
 
 def _remove(path: Path) -> None:
@@ -297,6 +435,7 @@ def atomic_directory(path) -> Iterator[Path]:
     at every moment ``path`` is the old folder, absent, or the new one -- never a mixture.
     On any error or signal the temporary folder is removed and ``path`` is untouched.
     """
+    global _PENDING
     path = Path(path)
     target = Path(os.path.realpath(path))
     try:
@@ -305,8 +444,13 @@ def atomic_directory(path) -> Iterator[Path]:
         os.chmod(tmp, 0o777 & ~_umask())
     except OSError as err:
         raise _write_error(path, err) from None
+    outer, _PENDING = _PENDING, None  # the files inside must be in place before the rename
+    try:
+        with _removed_on_failure(tmp, path):
+            yield tmp
+    finally:
+        _PENDING = outer
     with _removed_on_failure(tmp, path):
-        yield tmp
         _fsync_directory(tmp)
         old = None
         if target.exists():
@@ -322,3 +466,65 @@ def atomic_directory(path) -> Iterator[Path]:
         _fsync_directory(target.parent)
         if old is not None:
             _remove(old)
+
+
+#: Table formats by the end of an output's name (compared in lower case; the longest first).
+TABLE_FORMATS = {".csv.gz": "csv.gz", ".parquet": "parquet", ".csv": "csv"}
+
+
+def table_format(path, what: str = "output") -> str:
+    """The format a table output's name asks for: ``"csv"``, ``"csv.gz"`` or ``"parquet"``
+    (:data:`TABLE_FORMATS`, any case); any other name is a one-line error.
+
+    >>> table_format("days.CSV.GZ")
+    'csv.gz'
+    """
+    name = Path(path).name.lower()
+    for suffix, kind in TABLE_FORMATS.items():
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return kind
+    raise SquealError(f"{what} {path}: name the file .csv, .csv.gz or .parquet (the format "
+                      "follows the name)")
+
+
+def write_table(frame, path, what: str = "output", float_format: str | None = None,
+                date_columns: Iterable[str] = ()) -> None:
+    """Write a pandas DataFrame to ``path`` atomically, in the format its name asks for
+    (:func:`table_format`). CSV (plain or gzip): no index, LF line ends, ``float_format``,
+    ``date_columns`` as ``YYYY-MM-DD``; gzip without a time stamp or file name, so the same
+    table gives the same bytes. Parquet: full precision, ``date_columns`` as dates, text
+    columns as strings."""
+    kind = table_format(path, what)
+    dates = [c for c in date_columns if c in frame.columns]
+    if kind == "parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        columns = {}
+        for name in frame.columns:
+            values = frame[name]
+            if name in dates:
+                columns[name] = pa.array(values.dt.date, pa.date32())
+            elif values.dtype == object:
+                columns[name] = pa.array([None if v is None or v != v else str(v)
+                                          for v in values], pa.string())
+            else:  # numbers (nullable ones too: a missing value stays missing)
+                columns[name] = pa.Array.from_pandas(values)
+        with atomic_output(path, "wb", create_parents=True) as f:
+            pq.write_table(pa.table(columns), f)
+        return
+    out = frame.copy()
+    for name in dates:
+        out[name] = out[name].dt.strftime("%Y-%m-%d")
+    options = {"index": False, "lineterminator": "\n", "float_format": float_format}
+    if kind == "csv":
+        with atomic_output(path, "w", create_parents=True) as f:
+            out.to_csv(f, **options)
+        return
+    import gzip
+    import io
+
+    with atomic_output(path, "wb", create_parents=True) as f:
+        with gzip.GzipFile(filename="", mode="wb", fileobj=f, mtime=0) as gz, \
+                io.TextIOWrapper(gz, encoding="utf-8", newline="") as text:
+            out.to_csv(text, **options)

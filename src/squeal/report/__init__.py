@@ -46,14 +46,16 @@ def template_notebook():
     return jupytext.read(TEMPLATE)
 
 
-def execute(argv, progress: bool = False, cwd=None, timeout_s: int | None = None):
+def execute(argv, progress: bool = False, cwd=None, timeout_s: int | None = None,
+            staged: dict | None = None):
     """Execute the report notebook for ``squeal report ARGV`` (the words of its command line,
     which the notebook parses again: :func:`squeal.report.contents.parse`); return the
     executed notebook (nothing is written).
 
     ``progress``: papermill's bar (tqdm, on stderr), one step per cell, named by the cell.
     Paths are read relative to ``cwd`` (default: the current folder), so an error names a file
-    as the user wrote it.
+    as the user wrote it. ``staged``: output path -> where the kernel writes it instead
+    (:func:`squeal.io.safeio.stage_outputs`; the command commits it with the report).
 
     Raises
     ------
@@ -69,7 +71,8 @@ def execute(argv, progress: bool = False, cwd=None, timeout_s: int | None = None
     bar = {"desc": "squeal report", "unit": "step", "leave": False} if progress else False
     try:
         return papermill.execute_notebook(
-            template_notebook(), None, parameters={"argv": [str(a) for a in argv]},
+            template_notebook(), None,
+            parameters={"argv": [str(a) for a in argv], "staged": dict(staged or {})},
             kernel_name=KERNEL, progress_bar=bar, cwd=str(cwd or os.getcwd()),
             execution_timeout=timeout_s, start_timeout=KERNEL_START_S, log_output=False,
             # the kernel's own log is not the user's business (that its local sockets are not

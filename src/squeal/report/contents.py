@@ -108,7 +108,7 @@ def build(args) -> Report:
         analysis = fit.analyse_site(args, METHODS)
         section = SiteSection(output.site_name(args.passes), analysis, synthetic)
         return Report(title, args, synthetic, [section])
-    net = sites.load_network(args, [])
+    net = sites.load_network(args)
     if len(net.sites) > MAX_SITES:
         raise SquealError(f"report: {len(net.sites)} sites; a report holds at most {MAX_SITES} "
                           "(one section each): report a subset, or use 'squeal fit --by site "

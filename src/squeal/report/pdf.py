@@ -48,7 +48,8 @@ def print_pdf(html_path, pdf_path) -> None:
                               if request.url.startswith(LOCAL_SCHEMES)
                               else route.abort("blockedbyclient"))
                 tab = context.new_page()
-                tab.goto(Path(html_path).resolve().as_uri(), wait_until="load")
+                page = safeio.pending_path(html_path)  # written, not yet committed
+                tab.goto(Path(page).resolve().as_uri(), wait_until="load")
                 # on paper every part is shown: the parts a reader opens on screen open
                 tab.evaluate("document.querySelectorAll('details').forEach(d => d.open = true)")
                 pdf = tab.pdf(format="A4", print_background=True, outline=True, tagged=True,

@@ -8,11 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from squeal.errors import InputError, SquealError
-from squeal.io import daytable, passes, safeio, tables
+from squeal.io import daytable, passes, tables
 from squeal.io import network as nw
 from squeal.io.engines.aggregates import combine_groups, speed_moments
 from squeal.io.engines.dask_engine import aggregate_dask
@@ -274,20 +272,6 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
 
 
 def write_site_days(days: pd.DataFrame, path_or_buffer) -> None:
-    """Write ``site,date,n_passes,n_squeal,rh_percent,mean_speed_kmh``: Parquet when the path
-    ends in ``.parquet`` (full precision, ``date`` a date column), else CSV as
-    :func:`squeal.io.daytable.write_days` writes it."""
-    if isinstance(path_or_buffer, (str, Path)) and str(path_or_buffer).endswith(".parquet"):
-        path = Path(path_or_buffer)
-        table = pa.table({
-            "site": pa.array(days["site"].astype(str).to_numpy(dtype=object), pa.string()),
-            "date": pa.array(pd.DatetimeIndex(days["date"]).date, pa.date32()),
-            "n_passes": pa.array(days["n_passes"].to_numpy(np.int64)),
-            "n_squeal": pa.array(days["n_squeal"].to_numpy(np.int64)),
-            "rh_percent": pa.array(days["rh_percent"].to_numpy(float)),
-            "mean_speed_kmh": pa.array(days["mean_speed_kmh"].to_numpy(float)),
-        })
-        with safeio.atomic_output(path, "wb") as f:
-            pq.write_table(table, f)
-        return
-    daytable.write_days(days, path_or_buffer)
+    """Write ``site,date,n_passes,n_squeal,rh_percent,mean_speed_kmh`` as
+    :func:`squeal.io.daytable.write_days` writes a day table (the format by the name)."""
+    daytable.write_days(days[list(SITE_DAY_COLUMNS)], path_or_buffer)
