@@ -26,6 +26,14 @@ def squeal(*args) -> Result:
     return Result(status, out.getvalue(), err.getvalue())
 
 
+def help_text(*command) -> str:
+    """What ``squeal COMMAND --help`` prints (argparse leaves by SystemExit, status 0)."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.suppress(SystemExit):
+        cli.main([*command, "--help"])
+    return out.getvalue()
+
+
 def simulate_campaign(folder: Path, seed: int, years: float) -> Path:
     """``squeal simulate --out FOLDER --seed SEED --years YEARS``; the folder."""
     status, _, err = squeal("simulate", "--out", folder, "--seed", seed, "--years", years)

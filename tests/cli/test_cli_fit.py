@@ -264,7 +264,9 @@ def one_line_error(result) -> str:
 @pytest.mark.parametrize("rh, n_squeal, fragment", [
     ([15, 16, 55, 56], [0, 0, 0, 0], "no squeal events"),
     ([50, 50, 50, 50], [1, 2, 3, 4], "same relative humidity"),
-    ([15, 16, 35, 55], [1, 2, 3, 4], "only 1 humidity bin(s) with at least 2 days"),
+    ([15, 16, 35, 55], [3, 4, 5, 6], "only 1 humidity bin(s) (10 %RH wide) with at least 2 days"),
+    ([15, 16, 55, 56], [1, 2, 3, 4], "only 2 humidity bin(s) (10 %RH wide) with at least 2 days"),
+    ([15, 16, 55, 56, 85, 86], [1, 1, 1, 1, 1, 4], "only 9 of the 300 passes squealed"),
 ])
 def test_unfittable_data_is_one_line_and_status_2(tmp_path, rh, n_squeal, fragment):
     passes, weather = small_site(tmp_path, rh, n_squeal)

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
-from cli_runner import simulate_campaign, squeal
+from cli_runner import help_text, simulate_campaign, squeal
 from scipy.special import ndtr
 
 from squeal import models
@@ -143,8 +143,12 @@ def test_friction_line_reexpression_keeps_the_curve_in_h():
 @pytest.mark.parametrize("command", ["check-speed", "compare"])
 def test_one_site_commands_refuse_network_options_and_clashing_outputs(campaign, command):
     args = ("--passes", campaign / "passes.parquet", "--weather", campaign / "weather.csv")
-    status, stdout, err = squeal(command, *args, "--by", "site")
-    assert status == 2 and stdout == "" and err.count("\n") == 1 and "one site" in err
+    for network_option in (("--by", "site"), ("--sites", "sites.csv"), ("--engine", "duckdb")):
+        status, stdout, err = squeal(command, *args, *network_option)
+        assert status == 2 and stdout == "" and err.count("\n") == 1
+        assert f"{command}: unrecognized arguments: {' '.join(network_option)}" in err
+    listed = help_text(command)  # the help lists only what the command accepts
+    assert "--passes" in listed and not any(o in listed for o in ("--by", "--sites", "--engine"))
     status, stdout, err = squeal(command, *args, "--lenient", "--rejects",
                                  campaign / "weather.csv")
     assert status == 2 and stdout == "" and err.count("\n") == 1

@@ -183,12 +183,12 @@ def _days(n_passes, n_squeal, rh):
 @pytest.mark.parametrize("days, fragment", [
     (_days([100, 100, 100, 100], [0, 0, 0, 0], [10, 20, 30, 40]), "no squeal events"),
     (_days([100, 100, 100, 100], [100, 100, 100, 100], [10, 20, 30, 40]), "every one"),
-    (_days([100, 100, 100], [1, 2, 3], [50, 50, 50]), "same relative humidity"),
-    (_days([100, 100, 100], [1, 2, 3], [15, 16, 55]), "only 1 humidity bin"),
-    (_days([100, 100], [1, 2], [15, 55]), "only 0 humidity bin"),
+    (_days([100, 100, 100], [10, 20, 30], [50, 50, 50]), "same relative humidity"),
+    (_days([100, 100, 100], [10, 20, 30], [15, 16, 55]), "only 1 humidity bin"),
+    (_days([100, 100], [10, 20], [15, 55]), "only 0 humidity bin"),
     (_days([], [], []), "no days"),
-    (_days([100, 100, 100, 100, 100], [0, 0, 0, 0, 9], [15, 16, 55, 56, 95]),
-     "no squeal on any day"),
+    (_days([100] * 7, [0, 0, 0, 0, 0, 0, 30], [15, 16, 35, 36, 55, 56, 95]),
+     r"only 0 humidity bin\(s\) \(10 %RH wide\) with both squealing and quiet passes"),
 ])
 @pytest.mark.parametrize("method", fitting.METHODS)
 def test_unfittable_data_is_a_one_line_user_error(days, fragment, method):
@@ -207,12 +207,14 @@ def test_other_user_errors():
         fitting.fit_squeal_model(days.drop(columns="n_squeal"), KAPPA)
 
 
-def test_two_usable_bins_fit_exactly_without_intervals():
-    days = _days([1000] * 4, [20, 22, 50, 52], [15, 16, 85, 86])
-    fit = fitting.fit_squeal_model(days, KAPPA)
-    assert fit.alpha_ci is None and fit.beta_ci is None
-    used = fit.bins[fit.bins.n_days >= 2]
-    np.testing.assert_allclose(used.p_model, used.p_mean, rtol=1e-8)
+def test_two_usable_bins_are_refused_and_three_fit():
+    # Two bins: an exact fit with no residual, no interval and R^2 = 1 by construction.
+    two = _days([1000] * 4, [20, 22, 50, 52], [15, 16, 85, 86])
+    with pytest.raises(SquealError, match="only 2 humidity bin"):
+        fitting.fit_squeal_model(two, KAPPA)
+    fit = fitting.fit_squeal_model(_days([1000] * 6, [20, 23, 31, 35, 50, 52],
+                                         [15, 16, 45, 46, 85, 86]), KAPPA)
+    assert fit.alpha_ci is not None and fit.alpha_ci[0] < fit.alpha < fit.alpha_ci[1]
 
 
 def test_parameter_recovery_and_summary():

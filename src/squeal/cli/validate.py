@@ -111,8 +111,10 @@ FIT_RULES = (
 )
 CHECK_SPEED_RULES = (
     *LENIENT_RULES, *ONE_SITE_RULES,
-    Rule("alpha", _not(_typed("beta")), "needs --beta (give both, or neither: fitted)"),
-    Rule("beta", _not(_typed("alpha")), "needs --alpha (give both, or neither: fitted)"),
+    Rule("alpha", _not(_typed("beta")), "needs --beta: give both --alpha and --beta, or "
+                                        "neither (fitted)"),
+    Rule("beta", _not(_typed("alpha")), "needs --alpha: give both --alpha and --beta, or "
+                                        "neither (fitted)"),
 )
 SIMULATE_RULES = (
     Rule("format", lambda a: a.sites is not None and a.format != "parquet",

@@ -62,7 +62,7 @@ from squeal import models, results
 from squeal.errors import SquealError
 from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, field_values
-from squeal.stats import diagnostics, intervals, jackknife
+from squeal.stats import diagnostics, identifiability, intervals, jackknife
 from squeal.stats.humiditybins import (  # noqa: F401 (re-exported: steps 1-2 of the module docstring)
     BIN_COLUMNS,
     daily_squeal_fraction,
@@ -386,26 +386,13 @@ def _check_columns(days: pd.DataFrame) -> None:
         raise SquealError(f"per-day table lacks column(s): {', '.join(missing)}")
 
 
-def _check_fittable(days: pd.DataFrame, bins: pd.DataFrame, mu_slope: float) -> None:
-    if len(days) == 0:
-        raise SquealError("no days with both passes and weather: nothing to fit")
+def _check_fittable(days: pd.DataFrame, bin_width_percent: float, mu_slope: float) -> None:
+    """Before any estimate: a friction line that changes, and data that can fix alpha and beta
+    (:func:`squeal.stats.identifiability.check_identifiable`)."""
     if mu_slope == 0.0:
         raise SquealError("mu slope is 0: friction does not change with humidity, so beta "
                           "cannot be fitted")
-    n_squeal = int(days["n_squeal"].sum())
-    n_passes = int(days["n_passes"].sum())
-    if n_squeal == 0:
-        raise SquealError(f"no squeal events in {n_passes} passes: nothing to fit")
-    if n_squeal == n_passes:
-        raise SquealError(f"every one of the {n_passes} passes squealed: nothing to fit")
-    rh = days["rh_percent"].to_numpy(float)
-    if np.ptp(rh) == 0.0:
-        raise SquealError(f"every day has the same relative humidity ({rh[0]:g} %): the trend "
-                          "with humidity cannot be fitted")
-    usable = int((bins["n_days"] >= 2).sum())
-    if usable < 2:
-        raise SquealError(f"only {usable} humidity bin(s) with at least 2 days; fitting needs "
-                          "2 or more (use a wider --bin-width or more data)")
+    identifiability.check_identifiable(days, bin_width_percent)
 
 
 def _probit_start(rh, p, mu_intercept, mu_slope, kappa) -> np.ndarray:
@@ -484,8 +471,10 @@ def _fit_mle(days, kappa, mu_intercept, mu_slope, start):
 
 
 def normal_interval(estimate: float, variance: float, quantile: float):
-    """(estimate - q sd, estimate + q sd) for the given variance; None if it is not finite."""
-    if not np.isfinite(variance):
+    """(estimate - q sd, estimate + q sd) for the given variance; None if it is not finite or
+    not positive (a variance of 0 -- bin means without scatter, noise-free counts -- measures
+    no uncertainty, and an interval of zero width would claim an exact value)."""
+    if not (np.isfinite(variance) and variance > 0.0):
         return None
     half = quantile * math.sqrt(variance)
     return (float(estimate - half), float(estimate + half))
@@ -523,8 +512,9 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
     Raises
     ------
     squeal.errors.SquealError
-        When the data cannot be fitted: no squeal at all (or only squeal), a single RH value,
-        fewer than two bins with at least two days, or a fit that does not converge.
+        When the data cannot fix alpha and beta (:mod:`squeal.stats.identifiability`: too few
+        squealing or quiet passes, fewer than three bins with at least two days, fewer than
+        two bins with both outcomes) or the fit does not converge.
     """
     if method not in METHODS:
         raise SquealError(f"unknown fit method {method!r}; choose one of {', '.join(METHODS)}")
@@ -536,8 +526,8 @@ def fit_squeal_model(days: pd.DataFrame, kappa: float, method: str = "bins",
     mu_slope = float(mu_slope_per_rh_percent)
     _check_columns(days)
     days = days.loc[days["n_passes"] > 0]
+    _check_fittable(days, bin_width_percent, mu_slope)
     bins = humidity_bins(days, bin_width_percent, confidence)
-    _check_fittable(days, bins, mu_slope)
 
     params, cov_days, dispersion_bin_means = _fit_bins(bins, kappa, mu_intercept, mu_slope)
     if method == "mle":

@@ -51,7 +51,7 @@ from squeal import models, results
 from squeal.cache import memo
 from squeal.errors import SquealError
 from squeal.models import PAPER_MODEL, SQRT2
-from squeal.stats import diagnostics, fitting
+from squeal.stats import diagnostics, fitting, identifiability
 
 #: The rivals, in the order of the table.
 RIVALS = ("complex", "complex_bins", "constant", "probit", "logistic", "curvature",
@@ -284,8 +284,11 @@ def fit_rivals(days: pd.DataFrame, kappa: float, names=RIVALS, bin_width_percent
                mu_intercept: float = PAPER_MODEL.mu_intercept,
                mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                ) -> dict[str, RivalFit]:
-    """Fit each rival in ``names`` to the days with passes of ``days``."""
+    """Fit each rival in ``names`` to the days with passes of ``days``, once they can fix the
+    paper's two parameters (:func:`squeal.stats.identifiability.check_identifiable`: every rival
+    but the constant has at least as many)."""
     days = days.loc[days["n_passes"] > 0]
+    identifiability.check_identifiable(days, bin_width_percent)
     line = {"mu_intercept": mu_intercept, "mu_slope_per_rh_percent": mu_slope_per_rh_percent}
     out = {}
     for name in names:

@@ -32,6 +32,7 @@ from squeal import models
 from squeal.errors import SquealError
 from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, Reported, Summary, field_table, field_values
+from squeal.stats import identifiability
 
 #: Resolution of the speeds squeal.studies.synthetic writes (it rounds each pass's speed to 0.1 km/h
 #: after deciding squeal on the exact speed) [km/h].
@@ -226,6 +227,8 @@ def check_speed_threshold(speed_kmh, squeal, rh_percent, alpha: float, beta: flo
     n_squeal = int(s.sum())
     if n_squeal == 0 or n_squeal == v.size:
         raise SquealError("the speed check needs both squealing and quiet passes")
+    identifiability.check_event_counts(n_squeal, v.size, n_predictors=2,
+                                       what="the speed check's probit in speed and humidity")
     mu = models.friction_from_humidity(h, mu_intercept, mu_slope_per_rh_percent)
     v_star = models.threshold_speed_kmh(
         mu, PAPER_MODEL.replace(alpha=alpha, beta=beta, sd_speed_kmh=sd_speed_kmh))
