@@ -26,6 +26,8 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import pytest
+
 SQUEAL = Path(sys.executable).with_name("squeal")
 BAD_PASSES = ("timestamp,speed_kmh,squeal\n"
               "2019-01-01T09:00:00+10,50.0,1\n"
@@ -96,3 +98,110 @@ def test_entry_point_runs_atexit_handlers_before_os_exit(tmp_path):
     assert result.returncode == 2
     assert result.stderr.splitlines() == [
         "squeal: error: p.csv:3: column speed_kmh: not a number: 'fast'", "atexit ran"]
+
+
+# ------------------------------------------------------------------------------------------
+# Standard streams closed or full: exit 2, never a result that went nowhere, never the account
+# inside the result, and no earlier output changed by a run that failed
+# ------------------------------------------------------------------------------------------
+
+SITE = ("--passes", "p.csv", "--weather", "w.csv")
+
+
+def _digests(folder: Path) -> dict:
+    import hashlib
+
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in folder.iterdir()}
+
+
+def _closing(fd: int):
+    import os
+
+    return lambda: os.close(fd)
+
+
+@pytest.mark.parametrize("args", [
+    ("days", *SITE), ("fit", *SITE), ("compare", *SITE), ("check-speed", *SITE),
+    ("predict", "--rh", "50"), ("days", *SITE, "--lenient", "--rejects", "r.csv")])
+def test_a_result_for_a_closed_stdout_is_refused_before_reading(tmp_path, args):
+    folder = _folder(tmp_path, GOOD_PASSES)
+    (folder / "r.csv").write_text("an earlier rejects file\n")
+    before = _digests(folder)
+    result = subprocess.run([str(SQUEAL), *args], cwd=folder, stdout=None, stderr=subprocess.PIPE,
+                            text=True, timeout=300, preexec_fn=_closing(1))
+    assert result.returncode == 2, result.stderr
+    assert result.stderr == (f"squeal: error: {args[0]}: standard output is closed, so the "
+                             "result would go nowhere"
+                             + (" (give --out FILE)" if args[0] == "days" else "") + "\n")
+    assert _digests(folder) == before
+
+
+def test_days_to_a_file_runs_with_stdout_closed(tmp_path):
+    folder = _folder(tmp_path, GOOD_PASSES)
+    result = subprocess.run([str(SQUEAL), "days", *SITE, "--out", "d.csv"], cwd=folder,
+                            stderr=subprocess.PIPE, text=True, timeout=300,
+                            preexec_fn=_closing(1))
+    assert result.returncode == 0, result.stderr
+    assert (folder / "d.csv").read_text().count("\n") == 3
+
+
+def test_with_stderr_closed_stdout_holds_the_table_and_nothing_else(tmp_path):
+    folder = _folder(tmp_path, GOOD_PASSES)
+    table = _squeal("days", *SITE, cwd=folder).stdout
+    result = subprocess.run([str(SQUEAL), "days", *SITE], cwd=folder, stdout=subprocess.PIPE,
+                            text=True, timeout=300, preexec_fn=_closing(2))
+    assert result.returncode == 0
+    assert result.stdout == table and "passes read" not in result.stdout
+    failed = subprocess.run([str(SQUEAL), "days", "--passes", "missing.csv", "--weather",
+                             "w.csv"], cwd=folder, stdout=subprocess.PIPE, text=True,
+                            timeout=300, preexec_fn=_closing(2))
+    assert failed.returncode == 2 and failed.stdout == ""
+
+
+@pytest.mark.parametrize("passes, status", [(BAD_PASSES, 2), (GOOD_PASSES, 2)])
+def test_stderr_on_a_full_device_is_exit_2_and_changes_nothing(tmp_path, passes, status):
+    folder = _folder(tmp_path, passes)
+    (folder / "d.csv").write_text("an earlier output\n")
+    before = _digests(folder)
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([str(SQUEAL), "days", *SITE, "--out", "d.csv"], cwd=folder,
+                                stdout=subprocess.PIPE, stderr=full, text=True, timeout=300)
+    # the bad row's error, or the good run's account, cannot be written: either way exit 2,
+    # and the run that could not say what it read has replaced nothing
+    assert result.returncode == status and result.stdout == ""
+    assert _digests(folder) == before
+
+
+def test_stdout_on_a_full_device_is_one_line_and_no_rejects_file_is_replaced(tmp_path):
+    folder = _folder(tmp_path, BAD_PASSES)
+    (folder / "r.csv").write_text("an earlier rejects file\n")
+    before = _digests(folder)
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([str(SQUEAL), "days", *SITE, "--lenient", "--rejects", "r.csv"],
+                                cwd=folder, stdout=full, stderr=subprocess.PIPE, text=True,
+                                timeout=300)
+    assert result.returncode == 2
+    assert result.stderr == ("squeal: error: cannot write the result to standard output: "
+                             "No space left on device\n")
+    assert _digests(folder) == before
+
+
+def test_a_reader_that_goes_away_ends_the_run_as_a_success_with_its_files(tmp_path):
+    import pandas as pd
+
+    days = pd.date_range("2001-01-01", periods=2500)  # a table larger than a pipe's buffer
+    rows = ["timestamp,speed_kmh,squeal"] + [
+        f"{d:%Y-%m-%d}T{9 + k}:00:00+10,{30 + k},{int(k == 0)}" for d in days for k in range(3)]
+    rows.append("2001-01-02T09:30:00+10,fast,0")
+    (tmp_path / "p.csv").write_text("\n".join(rows) + "\n")
+    (tmp_path / "w.csv").write_text("date,rh_percent\n" + "".join(
+        f"{d:%Y-%m-%d},{30 + k % 50}\n" for k, d in enumerate(days)))
+    (tmp_path / "r.csv").write_text("an earlier rejects file\n")
+    proc = subprocess.Popen([str(SQUEAL), "days", *SITE, "--lenient", "--rejects", "r.csv"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout.read(10) == b"date,n_pas"
+    proc.stdout.close()  # as `| head -c 10` does, with most of the table still to come
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == 0, err
+    assert "Traceback" not in err and "Exception ignored" not in err
+    assert "not a number: 'fast'" in (tmp_path / "r.csv").read_text()

@@ -294,7 +294,8 @@ def _wait_for(predicate, timeout=60.0):
     return False
 
 
-def test_simulate_killed_mid_write_leaves_the_previous_campaign(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_simulate_killed_mid_write_leaves_the_previous_campaign(tmp_path, sig):
     out = tmp_path / "c"
     assert squeal("simulate", "--out", out, "--years", "0.3", "--seed", "1",
                   "--format", "csv").returncode == 0
@@ -305,9 +306,9 @@ def test_simulate_killed_mid_write_leaves_the_previous_campaign(tmp_path):
     # the new campaign is being written once its temporary folder holds a file
     assert _wait_for(lambda: any(any(d.iterdir()) for d in tmp_path.iterdir()
                                  if d.name.endswith(safeio.TEMP_SUFFIX) and d.is_dir()))
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(sig)  # SIGHUP: the terminal closed
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143 and err.strip().splitlines()[-1] == "squeal: interrupted"
+    assert proc.returncode == 128 + sig and err.strip().splitlines()[-1] == "squeal: interrupted"
     assert {p.name: digest(p) for p in out.iterdir()} == before
     assert leftovers(tmp_path) == []
     later = squeal("days", "--passes", out / "passes.csv", "--weather", out / "weather.csv")
