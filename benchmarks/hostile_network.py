@@ -876,6 +876,71 @@ def _(ws):
     return fit_args(ws, "--plot", ws / "out/x.png")
 
 
+@case("fit: no squeal at one site", "fit", expect="ok", outputs=(),
+      note="that site's reason in the report, the others and the pooled fit as usual")
+def _(ws):
+    p = part(ws, "S02")
+    set_column(p, "squeal", [False] * pq.read_metadata(p).num_rows)
+    return fit_args(ws)
+
+
+@case("fit: one squeal at every site", "fit", expect="any", outputs=())
+def _(ws):
+    for s in ("S01", "S02", "S03"):
+        p = part(ws, s)
+        n = pq.read_metadata(p).num_rows
+        set_column(p, "squeal", [k == n // 2 for k in range(n)])
+    return fit_args(ws)
+
+
+# --- options: one validation pass before anything is read -------------------------------------
+
+case("--passes given twice", "options", expect="refuse")(
+    lambda ws: days_args(ws, "--passes", ws / "N/passes"))
+case("--weather given twice (accumulates)", "options", expect="ok")(
+    lambda ws: days_args(ws, "--weather", ws / "N/weather.csv"))
+case("--tz given twice", "options", expect="refuse")(
+    lambda ws: days_args(ws, "--tz", "Australia/Perth", "--tz", "UTC"))
+case("--tz localtime", "options", expect="refuse")(
+    lambda ws: days_args(ws, "--tz", "localtime"))
+case("--sites without --by site", "options", expect="refuse")(
+    lambda ws: [a for a in days_args(ws) if a not in ("--by", "site")])
+case("fit --holdout-from with --by site", "options", expect="refuse", outputs=())(
+    lambda ws: fit_args(ws, "--holdout-from", "2017-01-20"))
+case("fit --interval days with --by site (pooled too)", "options", expect="ok", outputs=())(
+    lambda ws: fit_args(ws, "--interval", "days"))
+case("fit --plot a.pgf with --by site", "options", expect="refuse", outputs=())(
+    lambda ws: fit_args(ws, "--plot", ws / "out/a.pgf"))
+case("fit --mu1 -2.2e-3 (scientific notation)", "options", expect="ok", outputs=())(
+    lambda ws: fit_args(ws, "--mu1", "-2.2e-3"))
+case("--rh-at rail with --by site", "options", expect="refuse")(
+    lambda ws: days_args(ws, "--rh-at", "rail", "--rail-offset-c", "5"))
+case("compare with --by site", "options", expect="refuse", outputs=(), engine_args=False,
+     engines=("x",))(
+    lambda ws: days_args(ws, out=None, command="compare"))
+
+
+# --- output formats by name -------------------------------------------------------------------
+
+for _name, _expect in (("days.csv.gz", "ok"), ("DAYS.PARQUET", "ok"), ("days.CSV", "ok"),
+                       ("days.txt", "refuse"), ("days", "refuse")):
+    case(f"--out {_name}", "output formats", expect=_expect, outputs=(f"out/{_name}",))(
+        lambda ws, n=_name: days_args(ws, out=f"out/{n}"))
+case("--rejects rej.parquet", "output formats", expect="ok",
+     outputs=("out/days.csv", "out/rej.parquet"))(
+    lambda ws: days_args(ws, "--lenient", "--rejects", ws / "out/rej.parquet"))
+
+
+@case("failed run: an earlier --rejects file kept", "output formats", expect="refuse",
+      outputs=())
+def _(ws):
+    write_text(ws / "out/rej.csv", EARLIER)
+    w = pd.read_csv(ws / "N/weather.csv")
+    w["date"] = "2030-01-01"  # no pass on a day with weather
+    w.drop_duplicates("site").to_csv(ws / "N/weather.csv", index=False)
+    return days_args(ws, "--lenient", "--rejects", ws / "out/rej.csv")
+
+
 # --- simulate --sites ---------------------------------------------------------------------------
 
 def _sim(*extra, expect="refuse", outputs=()):

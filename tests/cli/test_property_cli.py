@@ -218,3 +218,119 @@ def test_the_oracle_agrees_with_itself():
     assert want.to_csv(index=False) == io.StringIO(
         "date,n_passes,n_squeal,rh_percent,mean_speed_kmh\n2019-01-01,2,2,50.0,30.0\n"
         "2019-01-03,1,0,70.0,10.0\n").getvalue()
+
+
+# ------------------------------------------------------------------------------------------
+# Command lines: generated option sets on one small site, run in-process
+# ------------------------------------------------------------------------------------------
+
+def _small_site(folder: Path) -> None:
+    rows = ["timestamp,speed_kmh,squeal"]
+    weather = ["date,rh_percent"]
+    for d in range(24):
+        rh = 20 + 3 * ((d * 7) % 24)
+        weather.append(f"2019-01-{1 + d:02d},{rh}")
+        for k in range(30):
+            rows.append(f"2019-01-{1 + d:02d}T{8 + k // 6:02d}:{(k % 6) * 10:02d}:00+10:30,"
+                        f"{20 + (5 * k + d) % 37},{int(k < 1 + rh // 15)}")
+    (folder / "p.csv").write_text("\n".join(rows) + "\n")
+    (folder / "w.csv").write_text("\n".join(weather) + "\n")
+    (folder / "earlier.csv").write_text("an earlier output\n")
+
+
+#: Option groups a user might type, each a list of argv words (several per option).
+OPTION_POOL = {
+    "days": [["--tz", "Australia/Adelaide"], ["--tz", "localtime"], ["--lenient"],
+             ["--lenient", "--rejects", "r.parquet"],
+             ["--rejects", "r.csv"], ["--rejects", "r.txt"], ["--rejects", "earlier.csv"],
+             ["--out", "d.parquet"], ["--out", "D.CSV.GZ"], ["--out", "d.json"],
+             ["--out", "w.csv"], ["--sites", "s.csv"], ["--by", "site"],
+             ["--engine", "pandas"], ["--rh-at", "rail"], ["--rail-offset-c", "-2e0"],
+             ["--rail-sun-hours", "6", "18"], ["--max-speed-kmh", "1e2"]],
+    "fit": [["--tz", "Australia/Adelaide"], ["--tz", "localtime"], ["--lenient"],
+            ["--lenient", "--rejects", "r.csv.gz"],
+            ["--rejects", "r.csv"], ["--rejects", "earlier.csv"], ["--method", "mle"],
+            ["--mu1", "-2.2e-3"], ["--mu1", "0"], ["--bin-width", "99"], ["--bin-width", "20"],
+            ["--interval", "days"], ["--holdout-from", "2019-01-16"], ["--by", "site"],
+            ["--sites", "s.csv"], ["--plot", "f.png"], ["--plot", "f.pgf"], ["--json"]],
+}
+
+
+@st.composite
+def command_lines(draw):
+    command = draw(st.sampled_from(sorted(OPTION_POOL)))
+    groups = draw(st.lists(st.sampled_from(OPTION_POOL[command]), max_size=5))
+    if groups and draw(st.integers(0, 5)) == 5:
+        groups.append(groups[0])  # an option typed twice
+    order = draw(st.permutations(range(len(groups))))
+    return command, groups, [groups[k] for k in order]
+
+
+def _in_process(folder: Path, argv: list[str]):
+    import contextlib
+    import os
+
+    from squeal import cli
+
+    out, err = io.StringIO(), io.StringIO()
+    cwd = os.getcwd()
+    os.chdir(folder)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            status = cli.main(argv)
+    finally:
+        os.chdir(cwd)
+    return status, out.getvalue(), err.getvalue()
+
+
+def _all_digests(folder: Path) -> dict:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in folder.iterdir()
+            if p.is_file()}
+
+
+@settings(SETTINGS, max_examples=30)
+@given(line=command_lines())
+def test_generated_command_lines(tmp_path_factory, line):
+    """Every generated command line: exit 0 or 2; on 2 one line and every file as it was; on 0
+    only the outputs it names changed; the order of the options changes nothing; and a refusal
+    about the options is the same whether or not the input files exist (it came before any
+    file was read)."""
+    command, groups, shuffled = line
+    folder = tmp_path_factory.mktemp("line")
+    _small_site(folder)
+    words = [w for g in groups for w in g]
+    before = _all_digests(folder)
+    status, out, err = _in_process(folder, [command, "--passes", "p.csv", "--weather", "w.csv",
+                                            *words])
+    event(f"{command}: exit {status}")
+    assert status in (0, 2) and "Traceback" not in err
+    after = _all_digests(folder)
+    if status == 2:
+        assert len(err.strip().splitlines()) == 1 and err.startswith("squeal: error: ")
+        assert after == before
+    else:
+        named = {w for g in groups for w in g[1:] if "." in w}
+        assert {k for k in after if before.get(k) != after[k]} <= named
+        for name in named & set(after):  # each table output is what its name says
+            head = (folder / name).read_bytes()[:4]
+            if name.lower().endswith(".parquet"):
+                assert head == b"PAR1"
+            elif name.lower().endswith(".gz"):
+                assert head[:2] == b"\x1f\x8b"
+            elif name.lower().endswith(".png"):
+                assert head == b"\x89PNG"
+    # the same options in another order: the same outcome
+    for name in set(after) - set(before):
+        (folder / name).unlink()
+    again = _in_process(folder, [command, "--passes", "p.csv", "--weather", "w.csv",
+                                 *[w for g in shuffled for w in g]])
+    if sorted(map(tuple, groups)) == sorted(map(tuple, shuffled)) and len(
+            {tuple(g) for g in groups}) == len(groups):
+        assert again[0] == status
+        assert again[0] != 0 or again[1] == out
+    # an option refusal does not depend on the files
+    if status == 2 and "p.csv" not in err and "w.csv" not in err:
+        missing = _in_process(folder, [command, "--passes", "nowhere.csv", "--weather",
+                                       "nowhere-w.csv", *words])
+        if "nowhere" not in missing[2]:
+            assert missing[2] == err, (missing[2], err)

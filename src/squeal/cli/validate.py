@@ -187,8 +187,11 @@ CHECKS: dict[str, Callable] = {
 
 
 def prints_result(args) -> bool:
-    """Whether the run's result goes to standard output (all but ``days --out FILE``; the
-    report prints the names of the files it wrote)."""
+    """Whether the run's result goes to standard output: all but ``days --out FILE``, and
+    ``simulate`` and ``report``, whose results are the files they write (they print only
+    those files' names)."""
+    if args.command in ("simulate", "report"):
+        return False
     return not (args.command == "days" and args.out is not None)
 
 
