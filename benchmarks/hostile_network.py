@@ -935,9 +935,8 @@ case("--rejects rej.parquet", "output formats", expect="ok",
       outputs=())
 def _(ws):
     write_text(ws / "out/rej.csv", EARLIER)
-    w = pd.read_csv(ws / "N/weather.csv")
-    w["date"] = "2030-01-01"  # no pass on a day with weather
-    w.drop_duplicates("site").to_csv(ws / "N/weather.csv", index=False)
+    p = part(ws, "S02")  # a file cut short: refused, --lenient or not
+    p.write_bytes(p.read_bytes()[: p.stat().st_size // 2])
     return days_args(ws, "--lenient", "--rejects", ws / "out/rej.csv")
 
 
@@ -1156,9 +1155,10 @@ def signal_cases(base: Path, scratch: Path, exclude: set[int]) -> list[dict]:
     base = make_base(scratch, 730, "signals")  # 2 years: the query runs long enough to hit
     plan = {"duckdb": [(signal.SIGINT, 0.4), (signal.SIGTERM, 0.7), (signal.SIGINT, 1.0),
                        (signal.SIGTERM, 1.3), (signal.SIGINT, 1.7), (signal.SIGTERM, 2.1),
-                       (signal.SIGINT, 2.5), (signal.SIGTERM, 3.0)],
+                       (signal.SIGINT, 2.5), (signal.SIGTERM, 3.0), (signal.SIGHUP, 1.5),
+                       (signal.SIGHUP, 2.8)],
             "dask": [(signal.SIGINT, 1.0), (signal.SIGTERM, 2.0), (signal.SIGINT, 3.0),
-                     (signal.SIGTERM, 4.0), (signal.SIGTERM, 6.0)]}
+                     (signal.SIGTERM, 4.0), (signal.SIGTERM, 6.0), (signal.SIGHUP, 3.5)]}
     for engine, extra in (("duckdb", []), ("dask", ["--workers", "2"])):
         for sig, delay in plan[engine]:
             ws = Path(tempfile.mkdtemp(dir=scratch, prefix="sig-"))

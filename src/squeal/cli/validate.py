@@ -143,7 +143,7 @@ def _site_checks(args, tables, others=(), plot: str | None = None) -> None:
 
     if hasattr(args, "mu1"):
         options.check_model_options(args)
-    everything = [*tables, *others] + ([("--plot", plot)] if plot is not None else [])
+    everything = [*others, *tables] + ([("--plot", plot)] if plot is not None else [])
     if hasattr(args, "by") and options.network_mode(args):
         from squeal.cli import sites
 
