@@ -884,7 +884,8 @@ def _(ws):
     return fit_args(ws)
 
 
-@case("fit: one squeal at every site", "fit", expect="any", outputs=())
+@case("fit: one squeal at every site", "fit", expect="refuse", outputs=(),
+      note="no site can be fitted: one line with the sites' reasons")
 def _(ws):
     for s in ("S01", "S02", "S03"):
         p = part(ws, s)

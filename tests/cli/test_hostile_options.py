@@ -395,6 +395,12 @@ def test_unidentifiable_data_are_refused_by_every_fit(run, site, squeal_of, frag
         assert fragment in line and "nan" not in line
 
 
+def test_a_network_none_of_whose_sites_can_be_fitted_is_one_line(run, site):
+    (site / "p.csv").write_text(site_rows(lambda d, k: 0))
+    line = refused(run("fit", *SITE, "--by", "site", "--json"))
+    assert "fit: no site could be fitted (site site: no squeal events in 1200 passes" in line
+
+
 def test_compare_never_prints_nan(run):
     status, out, _ = run("compare", *SITE)
     assert status == 0 and "nan" not in out.lower()

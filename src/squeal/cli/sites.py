@@ -122,6 +122,7 @@ def run_fit_network(args) -> int:
     if args.plot:
         check_plot_sites(net)
     result = analyse_network(args, net, args.method)
+    refuse_no_fit(result)
     if args.plot:
         output.write_network_plot(result, args.plot, synthetic=synthetic_input)
     out = result.as_dict()
@@ -150,6 +151,16 @@ def analyse_network(args, net, method: str):
     return network_analysis.analyse_network(
         net, truths=truths, pooled_truth=network.pooled_truth(passes) if synthetic_input
         else None, **network_fit_options(args, method))
+
+
+def refuse_no_fit(result) -> None:
+    """A network none of whose sites could be fitted has no result to print: one line with
+    the first sites' reasons (a network where some sites fit reports the others' reasons)."""
+    if result.site_fits:
+        return
+    reasons = [f"site {s}: {e}" for s, e in result.site_errors.items()]
+    more = f"; {len(reasons) - 2} more" if len(reasons) > 2 else ""
+    raise SquealError("fit: no site could be fitted (" + "; ".join(reasons[:2]) + more + ")")
 
 
 def check_plot_sites(net) -> None:
