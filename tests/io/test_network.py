@@ -398,10 +398,15 @@ def test_cli_days_by_site_csv_and_parquet_are_the_same_table(net, tmp_path):
 
 def test_cli_folder_of_many_sites_needs_by_site(net):
     out = squeal("days", "--passes", net / "passes", "--weather", net / "weather.csv",
-                 "--sites", net / "sites.csv")
+                 "--tz", "Australia/Adelaide")
     assert out.returncode == 2
     assert out.stderr.strip().endswith("give --by site")
     assert "Traceback" not in out.stderr
+    # --sites alone (it gives each site's zone) is refused before anything is read
+    out = squeal("days", "--passes", net / "passes", "--weather", net / "weather.csv",
+                 "--sites", net / "sites.csv")
+    assert out.returncode == 2 and out.stderr.count("\n") == 1
+    assert "days: --sites needs --by site" in out.stderr
 
 
 def test_cli_simulate_and_fit_recover_each_site(tmp_path):
