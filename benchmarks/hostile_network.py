@@ -896,7 +896,7 @@ def _(ws):
 
 # --- options: one validation pass before anything is read -------------------------------------
 
-case("--passes given twice", "options", expect="refuse")(
+case("--passes given twice (the same folder)", "options", expect="refuse")(
     lambda ws: days_args(ws, "--passes", ws / "N/passes"))
 case("--weather given twice (accumulates)", "options", expect="ok")(
     lambda ws: days_args(ws, "--weather", ws / "N/weather.csv"))

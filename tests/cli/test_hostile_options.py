@@ -106,10 +106,17 @@ def test_an_option_given_twice_is_refused(run, command, extra):
     assert "given twice" in line and f"{command}: argument {extra[0]}" in line
 
 
-def test_passes_accumulate_and_more_than_one_is_refused_naming_each(run):
-    for args in (["--passes", "p.csv", "w.csv"], ["--passes", "p.csv", "--passes", "x.csv"]):
-        line = refused(run("days", *args, "--weather", "w.csv"))
-        assert "--passes takes one file or one folder of Parquet files, got 2" in line
+def test_passes_given_twice_read_both_files_as_one_site(run, site):
+    rows = site_rows().splitlines(True)
+    (site / "p1.csv").write_text("".join(rows[:601]))  # the first 15 days
+    (site / "p2.csv").write_text(rows[0] + "".join(rows[601:]))
+    whole = run("days", *SITE)
+    once = run("days", "--passes", "p1.csv", "p2.csv", "--weather", "w.csv")
+    twice = run("days", "--passes", "p1.csv", "--passes", "p2.csv", "--weather", "w.csv")
+    assert whole[0] == once[0] == twice[0] == 0
+    assert whole[1] == once[1] == twice[1] and len(whole[1].splitlines()) == 31
+    line = refused(run("days", "--passes", "p.csv", "--passes", "p.csv", "--weather", "w.csv"))
+    assert "the same passes file as p.csv (named twice)" in line
 
 
 def test_weather_given_twice_reads_both_files(run, site):
@@ -141,9 +148,9 @@ MISSING = ("--passes", "missing.csv", "--weather", "missing-w.csv")
     ("days", ["--sites", "s.csv"], "--sites needs --by site"),
     ("fit", ["--sites", "s.csv"], "--sites needs --by site"),
     ("fit", ["--by", "site", "--holdout-from", "2019-03-20"],
-     "--holdout-from fits and scores one site's passes file"),
+     "--holdout-from fits and scores one site's files"),
     ("fit", ["--engine", "duckdb", "--holdout-from", "2019-03-20"],
-     "--holdout-from fits and scores one site's passes file"),
+     "--holdout-from fits and scores one site's files"),
     ("days", ["--scheduler", "tcp://127.0.0.1:1"], "--scheduler needs --engine dask"),
     ("fit", ["--workers", "2"], "--workers needs --engine dask"),
     ("days", ["--engine", "dask", "--scheduler", "tcp://127.0.0.1:1", "--workers", "2"],
@@ -218,7 +225,7 @@ def test_every_rule_names_an_option_of_its_command():
 # ------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("zone, fragment", [
-    ("localtime", "machine-dependent time zone 'localtime'"),
+    ("localtime", "a zone that depends on the machine 'localtime'"),
     ("posix/Australia/Adelaide", "try 'Australia/Adelaide'"),
     ("Mars/Olympus", "unknown time zone"),
 ])
