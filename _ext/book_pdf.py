@@ -41,6 +41,7 @@ HTML_BOOK = ROOT / "_build" / "html"
 OUT = ROOT / "_build" / "pdf"
 GLUE_CELL_TAG = "remove-cell"
 MATHJAX_WAIT_S = 60.0
+LOAD_TIMEOUT_S = 300.0
 
 # Everything the reader of a printed page has no use for, and the page layout of the print.
 PRINT_CSS = """
@@ -271,6 +272,9 @@ def print_pdf(page: Path, target: Path, stamp: str) -> tuple[int, float]:
                       if request.url.startswith(("file:", "data:", "blob:", "about:"))
                       else route.abort("blockedbyclient"))
         tab = context.new_page()
+        # One page holding the whole book: on a loaded machine it takes longer than
+        # Playwright's default 30 s to load.
+        tab.set_default_timeout(LOAD_TIMEOUT_S * 1000)
         tab.goto(page.resolve().as_uri(), wait_until="load")
         tab.wait_for_function(
             "() => !!(window.MathJax && MathJax.startup && MathJax.startup.promise)",

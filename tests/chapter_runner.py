@@ -1,6 +1,9 @@
 """Execute a MyST chapter as a notebook (jupytext + papermill) and read its glued values.
 
 Used by the per-chapter tests. Executed notebooks are written under ``_build/papermill/``.
+Every chapter a test runs is also held to the book's figure rules: legible text, one
+panel-letter style and no axis offsets (``squeal.plotting.figure_problems``), and the SYNTHETIC
+mark on exactly the glued figures drawn from the synthetic stand-in (:data:`SYNTHETIC_FIGURES`).
 """
 
 from __future__ import annotations
@@ -14,10 +17,26 @@ import nbformat
 import papermill
 
 from squeal.paths import BUILD, CHAPTERS
-from squeal.plotting import legibility_problems, png_text_record
+from squeal.plotting import figure_problems, png_text_record
 
 OUTPUT = BUILD / "papermill"
 SCRAPBOOK_KEY = "scrapbook"
+
+#: Glued figures drawn from the synthetic stand-in (simulated campaigns, days, networks, rail
+#: weather): every panel must carry the SYNTHETIC mark (``squeal.plotting.mark_synthetic``).
+SYNTHETIC_FIGURES = frozenset({
+    "fig_field_days", "fig_field_fit", "fig_r2_distribution", "fig_calibration",
+    "fig_rail_rh", "fig_network_forest", "fig_network_simultaneous",
+})
+#: Glued figures drawn from the paper's equations and constants or the model's own Monte Carlo
+#: (no stand-in data): they must not carry the mark.
+MODEL_FIGURES = frozenset({
+    "fig_at_a_glance", "fig_friction_humidity", "fig_traction_creepage", "fig_curving",
+    "fig_creep_force_law", "fig_stability_maps", "fig_time_histories", "fig_growth_check",
+    "fig_finite_kicks", "fig_limit_cycle", "fig_damping_distributions",
+    "fig_monte_carlo_check", "fig_speed_laws", "fig_x_distribution", "fig_simple_model",
+    "fig_eq16_family", "fig_sensitivity",
+})
 
 
 def chapter_path(name: str) -> Path:
@@ -100,10 +119,34 @@ def glued_figure_records(name: str) -> dict[str, dict | None]:
             for name, png in _glued(notebook, "image/png")}
 
 
+def synthetic_mark_problems(records: dict[str, dict | None]) -> list[str]:
+    """One line per glued figure (glue name -> text record) whose SYNTHETIC mark does not match
+    its source: a :data:`SYNTHETIC_FIGURES` figure with a panel unmarked, a
+    :data:`MODEL_FIGURES` figure marked, or a figure in neither list."""
+    problems = []
+    for name, record in sorted(records.items()):
+        marked = bool(record and record.get("synthetic"))
+        if name in SYNTHETIC_FIGURES and not marked:
+            problems.append(f"{name}: drawn from the synthetic stand-in, but a panel has no "
+                            "SYNTHETIC mark (squeal.plotting.mark_synthetic)")
+        elif name in MODEL_FIGURES and marked:
+            problems.append(f"{name}: drawn from the model, but marked SYNTHETIC")
+        elif name not in SYNTHETIC_FIGURES | MODEL_FIGURES:
+            problems.append(f"{name}: a new figure: add it to SYNTHETIC_FIGURES or "
+                            "MODEL_FIGURES in tests/chapter_runner.py")
+    return problems
+
+
 def run_chapter(name: str, parameters: dict | None = None) -> dict:
-    """Execute the chapter, check that every figure it draws is legible at the book's column
-    width (``squeal.plotting.legibility_problems``), and return its glued values."""
+    """Execute the chapter, check that every figure it draws keeps the book's figure rules
+    (``squeal.plotting.figure_problems``: legible at the book's column width, panel letters,
+    no axis offsets) and that its glued figures carry the SYNTHETIC mark exactly when drawn
+    from the stand-in (:func:`synthetic_mark_problems`), and return its glued values."""
     notebook = execute_chapter(name, parameters)
-    problems = legibility_problems(figures(notebook))
-    assert not problems, f"{name}: figures below the legibility rule:\n" + "\n".join(problems)
+    problems = figure_problems(figures(notebook))
+    assert not problems, f"{name}: figures breaking the figure rules:\n" + "\n".join(problems)
+    records = {glue_name: png_text_record(base64.b64decode(png))
+               for glue_name, png in _glued(notebook, "image/png")}
+    problems = synthetic_mark_problems(records)
+    assert not problems, f"{name}: SYNTHETIC marks:\n" + "\n".join(problems)
     return glued_values(notebook)

@@ -12,12 +12,22 @@ served from ``http://127.0.0.1:<port>/`` and once opened as ``file://``. A page 
   output, or a raw ``$$``, ``\\(`` or ``\\[`` left in the page text;
 * a link to a page or an anchor of the book that does not exist;
 * (with a search word) the book's own search finding nothing for it;
-* an element of the article (``article.bd-article``) that scrolls sideways at the 1280 px window
-  (its content wider than its box, with ``overflow-x`` auto or scroll), or content sticking out
-  of the article; at a 390 px phone width the count is reported, not failed;
+* at the 1280 px window: an element of the article (``article.bd-article``) that scrolls
+  sideways (its content wider than its box, with ``overflow-x`` auto or scroll: a display
+  equation, a table or code that does not fit the column), or content sticking out of the
+  article;
+* at a 390 px phone width: the page scrolling sideways, or content sticking out of the article
+  (a table, code or equation scrolling inside its own box is what a phone should do: counted,
+  not failed);
+* a code block whose style lets a line break inside a word (``overflow-wrap`` other than
+  ``normal``, or ``word-break: break-all``), or a figure caption lighter than weight 400;
 * a figure whose smallest text renders below 9 CSS px at the width it is shown (read from the
-  text-size record that ``squeal.plotting.figure_png`` stores in every figure the book draws),
-  or a figure of the book without that record.
+  text record that ``squeal.plotting.figure_png`` stores in every figure the book draws), a
+  figure of the book without that record, or one that breaks the figure rules
+  (``squeal.plotting.figure_rule_problems``: hand-made panel letters, offsets on an axis);
+* a chapter of the book's first part (the root page and the first part of ``_toc.yml``) with no
+  figure starting within the first 900 px of the page at 1280 x 900, unless it is one of
+  :data:`FIRST_SCREEN_PENDING` (reported as a warning).
 
 Screenshots of every page (served mode) are written to ``--screenshots`` (the light theme, and
 for pages with figures also the dark theme as ``<page>.dark.png``).
@@ -54,6 +64,15 @@ RAW_MATH_DELIMITERS = ("$$", "\\(", "\\[")
 MATHJAX_WAIT_S = 10.0
 WIDE_VIEWPORT = {"width": 1280, "height": 900}
 PHONE_VIEWPORT = {"width": 390, "height": 844}
+#: Chapters of the first part whose first figure is not yet on their first screen at
+#: 1280 x 900 (a warning each); every other chapter of the first part fails without one. Remove
+#: a chapter once it passes (the check says so).
+FIRST_SCREEN_PENDING = frozenset({
+    "chapters/intro.html", "chapters/at-a-glance.html", "chapters/mechanics.html",
+    "chapters/probabilistic-criterion.html", "chapters/simple-vs-complex.html",
+    "chapters/field-fit.html", "chapters/reproduction.html", "chapters/beyond.html",
+    "chapters/network.html",
+})
 # Jupyter Book's top-level index.html only redirects to the root chapter.
 META_REFRESH = re.compile(r'<meta[^>]+http-equiv="refresh"[^>]+url=([^"]+)"', re.IGNORECASE)
 
@@ -98,6 +117,40 @@ OVERFLOW_JS = """() => {
     }
   }
   return found;
+}"""
+
+# Runs in the page: how wide the page is against the window, code blocks whose style breaks
+# words, captions lighter than normal, the top of the first figure (an image in a cell output
+# or a figure) from the top of the page, and the widest display equation against its box.
+LAYOUT_JS = """() => {
+  const article = document.querySelector('article.bd-article') || document.body;
+  const describe = (e) => (e.innerText || '').trim().replace(/\\s+/g, ' ').slice(0, 50);
+  const breaking = [];
+  for (const pre of article.querySelectorAll('pre')) {
+    const style = getComputedStyle(pre);
+    if (style.overflowWrap !== 'normal' || ['break-all', 'break-word'].includes(style.wordBreak))
+      breaking.push('"' + describe(pre) + '" (overflow-wrap: ' + style.overflowWrap
+                    + ', word-break: ' + style.wordBreak + ')');
+  }
+  const light = Array.from(article.querySelectorAll('figcaption'))
+      .filter((c) => parseInt(getComputedStyle(c).fontWeight, 10) < 400)
+      .map((c) => '"' + describe(c) + '" (weight ' + getComputedStyle(c).fontWeight + ')');
+  const figures = Array.from(article.querySelectorAll('div.cell_output img, figure img'))
+      .map((i) => i.getBoundingClientRect().top + window.scrollY);
+  let widest = null;
+  for (const m of article.querySelectorAll('mjx-container[display="true"]')) {
+    const svg = m.querySelector('svg');
+    if (!svg || !m.clientWidth) continue;
+    const ratio = svg.getBoundingClientRect().width / m.clientWidth;
+    if (!widest || ratio > widest.ratio)
+      widest = {ratio: ratio, text: (m.getAttribute('aria-label') || '').slice(0, 40)};
+  }
+  return {pageWidth: document.documentElement.scrollWidth,
+          windowWidth: document.documentElement.clientWidth,
+          breakingCode: breaking, lightCaptions: light,
+          firstFigureTop: figures.length ? Math.min(...figures) : null,
+          nDisplayMath: article.querySelectorAll('mjx-container[display="true"]').length,
+          widestMath: widest};
 }"""
 
 # Runs in the page: everything the checks need, in one round trip.
@@ -150,6 +203,13 @@ class PageReport:
     overflow_phone: list[str] = field(default_factory=list)
     #: (image file name, smallest text [CSS px] as shown, smallest text) per figure (1280 px).
     figure_text_px: list[tuple[str, float, str]] = field(default_factory=list)
+    #: Width [px] of the page at the 390 px window (wider: the page scrolls sideways).
+    phone_page_width: int = 0
+    #: Top [px, from the top of the page] of the first figure at 1280 x 900, None if none.
+    first_figure_top: float | None = None
+    #: Display equations, and the widest one's width over its box's (1280 px).
+    n_display_math: int = 0
+    widest_math_ratio: float = 0.0
 
 
 class _IdCollector(html.parser.HTMLParser):
@@ -228,7 +288,12 @@ def _is_local_request(url: str, base: str) -> bool:
 
 def _check_figure_text(figure: dict, root: Path, base: str, report: PageReport, note) -> None:
     """The smallest text of a figure of the book, at the width the page shows it."""
-    from squeal.plotting import MIN_TEXT_PX, png_text_record, rendered_text_px  # noqa: PLC0415
+    from squeal.plotting import (  # noqa: PLC0415
+        MIN_TEXT_PX,
+        figure_rule_problems,
+        png_text_record,
+        rendered_text_px,
+    )
 
     target = _local_target(figure["src"], root, base)
     if target is None or target[0].suffix != ".png" or "_images" not in target[0].parts:
@@ -245,6 +310,8 @@ def _check_figure_text(figure: dict, root: Path, base: str, report: PageReport, 
     if px < MIN_TEXT_PX:
         note(f"figure {target[0].name}: text {record['smallest_text']!r} shows at {px:.1f} px "
              f"(< {MIN_TEXT_PX:g} px at {WIDE_VIEWPORT['width']} px)")
+    for problem in figure_rule_problems(record):
+        note(f"figure {target[0].name}: {problem}")
 
 
 def check_pages(root: Path, base: str, mode: str, context, screenshots: Path | None,
@@ -329,8 +396,25 @@ def check_pages(root: Path, base: str, mode: str, context, screenshots: Path | N
                 note(f"at {WIDE_VIEWPORT['width']} px: {what}")
             for figure in info["figures"]:
                 _check_figure_text(figure, root, base, report, note)
+            layout = page.evaluate(LAYOUT_JS)
+            report.first_figure_top = layout["firstFigureTop"]
+            report.n_display_math = layout["nDisplayMath"]
+            if layout["widestMath"]:
+                report.widest_math_ratio = layout["widestMath"]["ratio"]
+            for what in layout["breakingCode"]:
+                note(f"code may break inside a word: {what}")
+            for what in layout["lightCaptions"]:
+                note(f"caption lighter than normal weight: {what}")
             page.set_viewport_size(PHONE_VIEWPORT)
             report.overflow_phone = page.evaluate(OVERFLOW_JS)
+            phone = page.evaluate(LAYOUT_JS)
+            report.phone_page_width = phone["pageWidth"]
+            if phone["pageWidth"] > phone["windowWidth"] + 1:
+                note(f"at {PHONE_VIEWPORT['width']} px: the page scrolls sideways "
+                     f"({phone['pageWidth']} px wide)")
+            for what in report.overflow_phone:
+                if what.startswith("sticks out"):
+                    note(f"at {PHONE_VIEWPORT['width']} px: {what}")
             page.set_viewport_size(WIDE_VIEWPORT)
         if screenshots is not None:
             shot = screenshots / (name.replace("/", "__").removesuffix(".html") + ".png")
@@ -359,6 +443,46 @@ def check_pages(root: Path, base: str, mode: str, context, screenshots: Path | N
         elif fragment and file.suffix == ".html" and fragment not in anchors_of(file):
             problems.append(Problem(name, mode, f"broken anchor: {link}"))
     return problems
+
+
+def first_part_pages(root: Path) -> list[str]:
+    """Pages (``chapters/intro.html``, ...) of the book's first part: the root page and the
+    chapters of the first part of the ``_toc.yml`` beside the build folder (``<book>/_build/
+    html``); none if that file is not found."""
+    import yaml  # noqa: PLC0415
+
+    toc_file = Path(root).resolve().parent.parent / "_toc.yml"
+    if not toc_file.is_file():
+        return []
+    toc = yaml.safe_load(toc_file.read_text())
+    files = [toc["root"]]
+    parts = toc.get("parts") or [{"chapters": toc.get("chapters", [])}]
+    files += [chapter["file"] for chapter in parts[0].get("chapters", []) if "file" in chapter]
+    return [f"{file}.html" for file in files]
+
+
+def first_screen_problems(root: Path, reports: list[PageReport],
+                          pending=FIRST_SCREEN_PENDING) -> tuple[list[Problem], list[str]]:
+    """Problems (first-part chapters without a figure starting within the first
+    ``WIDE_VIEWPORT['height']`` px) and warnings (the same for :data:`FIRST_SCREEN_PENDING`, and
+    pending chapters that pass now)."""
+    screen = WIDE_VIEWPORT["height"]
+    served = {r.page: r for r in reports if r.mode == "http"}
+    problems, warnings = [], []
+    for name in first_part_pages(root):
+        report = served.get(name)
+        if report is None:
+            continue
+        top = report.first_figure_top
+        ok = top is not None and top < screen
+        where = "no figure" if top is None else f"first figure at {top:.0f} px"
+        if name in pending:
+            warnings.append(f"{name}: passes now, remove it from FIRST_SCREEN_PENDING" if ok
+                            else f"{name}: {where} (not within the first {screen} px)")
+        elif not ok:
+            problems.append(Problem(name, "http", f"{where}, not within the first {screen} px "
+                                    f"at {WIDE_VIEWPORT['width']} x {screen}"))
+    return problems, warnings
 
 
 def check_book(root: Path, screenshots: Path | None = None,
@@ -395,6 +519,8 @@ def check_book(root: Path, screenshots: Path | None = None,
                     raise ValueError(f"unknown mode {mode!r}")
         finally:
             context.close()
+    if "http" in modes:
+        problems += first_screen_problems(root, reports)[0]
     return problems, reports
 
 
@@ -465,11 +591,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  FAIL {problem}")
     served = [r for r in reports if r.mode == "http"]
     wide = sum(len(r.overflow_wide) for r in served)
-    phone = sum(len(r.overflow_phone) for r in served)
-    print(f"html check: sideways overflow in the article: {wide} elements at "
-          f"{WIDE_VIEWPORT['width']} px (must be 0), {phone} elements on "
-          f"{sum(1 for r in served if r.overflow_phone)} pages at {PHONE_VIEWPORT['width']} px "
-          "(reported only)")
+    boxes = sum(1 for r in served for o in r.overflow_phone if o.startswith("scrolls"))
+    out = sum(1 for r in served for o in r.overflow_phone if not o.startswith("scrolls"))
+    sideways = [r.page for r in served if r.phone_page_width > PHONE_VIEWPORT["width"]]
+    print(f"html check: at {WIDE_VIEWPORT['width']} px {wide} elements scroll sideways or stick "
+          f"out (must be 0); at {PHONE_VIEWPORT['width']} px {len(sideways)} pages scroll "
+          f"sideways and {out} elements stick out (must be 0), {boxes} tables, code blocks and "
+          "equations scroll in their own box")
+    n_math = sum(r.n_display_math for r in served)
+    if n_math:
+        widest = max(served, key=lambda r: r.widest_math_ratio)
+        print(f"html check: {n_math} display equations at {WIDE_VIEWPORT['width']} px, the "
+              f"widest {100 * widest.widest_math_ratio:.0f} % of its column ({widest.page})")
+    first_problems, warnings = first_screen_problems(args.book, reports)
+    part = first_part_pages(args.book)
+    shown = [r.page for r in served if r.page in part and r.first_figure_top is not None
+             and r.first_figure_top < WIDE_VIEWPORT["height"]]
+    print(f"html check: a figure on the first screen ({WIDE_VIEWPORT['width']} x "
+          f"{WIDE_VIEWPORT['height']}) of {len(shown)} of {len(part)} first-part chapters")
+    for warning in warnings:
+        print(f"  WARN {warning}")
     sizes = sorted((px, name, page.page) for page in served
                    for name, px, _ in page.figure_text_px)
     if sizes:

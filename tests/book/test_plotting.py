@@ -1,5 +1,7 @@
-"""The figure rules of the book: the text-size record every figure carries, the legibility rule
-computed from it, and the SYNTHETIC mark of figures drawn from the stand-in."""
+"""The figure rules of the book: the text record every figure carries, the legibility rule
+computed from it, the resolution a figure is rendered at and the size it is shown at, one
+panel-letter style, no offset or exponent on an axis, and the SYNTHETIC mark of figures drawn
+from the stand-in."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from chapter_runner import MODEL_FIGURES, SYNTHETIC_FIGURES, synthetic_mark_problems  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from squeal import plotting  # noqa: E402
@@ -36,17 +39,52 @@ def test_record_is_stored_in_the_png_and_matches_the_image():
     image.load()  # the added chunk keeps the PNG valid
     assert record["width_px"] == image.size[0]
     assert record["min_font_pt"] == 7.0 and record["smallest_text"] == "title"
-    assert record["dpi"] == plt.rcParams["figure.dpi"]
+    assert record["dpi"] == plt.rcParams["savefig.dpi"]
+    assert record["display_dpi"] == plt.rcParams["figure.dpi"]
     assert plotting.figure_png(one_panel(7.0))[0] == png  # deterministic
+
+
+def test_png_is_sharper_than_shown_and_shown_at_the_figure_dpi():
+    """Rendered at 240 px per inch (more than 200 when printed at its shown size, 1 CSS px =
+    1/96 in), shown at 110 CSS px per inch: the displayed size and text px are those of a PNG
+    at figure.dpi."""
+    png, record = plotting.figure_png(one_panel(10.0, figsize=(6.0, 4.0)))
+    assert record["dpi"] >= 200.0 * record["display_dpi"] / 96.0
+    assert record["display_width_px"] == pytest.approx(
+        record["width_px"] * record["display_dpi"] / record["dpi"], abs=0.5)
+    low_png, low = plotting.figure_png(one_panel(10.0, figsize=(6.0, 4.0)),
+                                       dpi=plt.rcParams["figure.dpi"])
+    assert abs(record["display_width_px"] - low["width_px"]) <= 1  # same size on the page
+    shown = plotting.rendered_text_px(record, plotting.shown_width_px(record))
+    assert shown == pytest.approx(10.0 / 72 * record["display_dpi"], rel=0.01)
+    assert Image.open(__import__("io").BytesIO(png)).size[0] > 2 * low["width_px"]
+
+
+def test_notebook_figure_carries_its_display_width():
+    """In a notebook the PNG's output metadata holds the width to show it at (myst-nb and the
+    report write it as the image's width)."""
+    from IPython.core.formatters import format_display_data
+    from IPython.core.interactiveshell import InteractiveShell
+
+    InteractiveShell.instance()
+    try:
+        plotting.use_book_style()
+        fig = one_panel(10.0)
+        data, metadata = format_display_data(fig)
+        png = data["image/png"]  # bytes here; base64 once the kernel sends it
+        record = plotting.png_text_record(png)
+        assert metadata["image/png"] == {"width": record["display_width_px"]}
+    finally:
+        InteractiveShell.clear_instance()
 
 
 def test_rendered_size_scales_with_the_width_shown():
     _, record = plotting.figure_png(one_panel(10.0, figsize=(12.0, 4.0)))
-    assert record["width_px"] > plotting.BOOK_COLUMN_PX  # so the book scales it down
-    full = plotting.rendered_text_px(record, record["width_px"])
-    assert full == pytest.approx(10.0 / 72 * record["dpi"])
+    assert record["display_width_px"] > plotting.BOOK_COLUMN_PX  # so the book scales it down
+    full = plotting.rendered_text_px(record, record["display_width_px"])
+    assert full == pytest.approx(10.0 / 72 * record["display_dpi"], rel=0.01)
     shown = plotting.rendered_text_px(record, plotting.shown_width_px(record))
-    assert shown == pytest.approx(full * plotting.BOOK_COLUMN_PX / record["width_px"])
+    assert shown == pytest.approx(full * plotting.BOOK_COLUMN_PX / record["display_width_px"])
 
 
 def test_rule_fails_small_text_in_a_wide_figure_and_passes_the_book_default():
@@ -108,3 +146,79 @@ def test_book_table_is_narrow_headers_wrap_numbers_rounded_no_row_numbers():
     fixed = plotting.book_table(frame, decimals=3, rename={"n_days": "days"}).to_html()
     assert ">0.012<" in fixed and ">\u22120.000<" in fixed and ">days<" in fixed
     assert html == plotting.book_table(frame, index=True).to_html()  # same ids every build
+
+
+def test_panels_get_one_letter_style_in_reading_order():
+    fig, axes = plt.subplots(2, 2)
+    for ax in axes.flat:
+        ax.plot([0, 1], [0, 1])
+    axes[0, 0].set_title("centred title")
+    fig.colorbar(axes[1, 1].pcolormesh(np.ones((2, 2))), ax=axes[1, 1])  # not a panel
+    axes[0, 1].twinx().plot([0, 1], [1, 0])  # drawn over (b): the same panel
+    _, record = plotting.figure_png(fig)
+    assert record["panel_letters"] == ["a", "b", "c", "d"]
+    letters = [t for ax in fig.axes for t in ax.texts if t.get_gid() == plotting.PANEL_LETTER_GID]
+    assert [t.get_text() for t in letters] == ["(a)", "(b)", "(c)", "(d)"]
+    assert all(t.get_fontweight() == "bold" for t in letters)
+    fig.canvas.draw()
+    for ax, text in zip(axes.flat, letters, strict=True):  # at the panel's top left corner
+        box, frame = text.get_window_extent(), ax.get_window_extent()
+        assert box.x1 <= frame.x0 + 1 and frame.y1 < box.y0 < frame.y1 + 20
+    assert plotting.figure_rule_problems(record) == []
+
+
+def test_a_single_panel_is_not_lettered_and_explicit_letters_are_kept():
+    _, record = plotting.figure_png(one_panel(10.0))
+    assert record["panel_letters"] == []
+    fig, (ax_a, ax_b, ax_c) = plt.subplots(1, 3)
+    for ax in (ax_a, ax_b, ax_c):
+        ax.plot([0, 1], [0, 1])
+    plotting.label_panels([ax_a, ax_c])  # a figure whose caption names two of three panels
+    assert plotting.figure_png(fig)[1]["panel_letters"] == ["a", "b"]
+
+
+def test_hand_made_letters_and_axis_exponents_break_the_rules():
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1e7, 1.1e7])  # ticks 1.00 ... 1.10 and "1e7" above the axis
+    ax.set_title("a) a hand-made letter")
+    ax.annotate("region b, full sliding", (0.5, 1.05e7))  # a region named b: not a letter
+    png, record = plotting.figure_png(fig)
+    assert record["stray_letters"] == ["a) a hand-made letter"]
+    assert record["offset_texts"] == ["1e7"]
+    problems = plotting.figure_rule_problems(record)
+    assert len(problems) == 2 and "hand-made panel letter" in problems[0]
+    assert "'1e7' on an axis" in problems[1]
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [30000.0, 30010.0])  # the style has no offset ("+3e4")
+    assert plotting.figure_png(fig)[1]["offset_texts"] == []
+    good, _ = plotting.figure_png(one_panel(10.0))
+    assert plotting.figure_problems([good]) == []
+    assert plotting.figure_problems([good, png]) == [f"figure 2: {p}" for p in problems]
+
+
+def test_histogram_of_x_draws_kilonewton_seconds_without_exponent():
+    x = np.random.default_rng(1).normal(-32_000.0, 1_500.0, 20_000)  # N s/m
+    ax = plotting.plot_histogram_with_normal(x)
+    _, record = plotting.figure_png(ax.figure)
+    assert record["offset_texts"] == []
+    assert "[kN s/m]" in ax.get_xlabel()
+    assert -40 < ax.get_xlim()[0] < ax.get_xlim()[1] < -20
+
+
+def test_each_glued_figure_is_marked_synthetic_exactly_when_drawn_from_the_stand_in():
+    assert not SYNTHETIC_FIGURES & MODEL_FIGURES
+    marked, unmarked = {"synthetic": True}, {"synthetic": False}
+    assert synthetic_mark_problems({"fig_field_fit": marked, "fig_curving": unmarked}) == []
+    problems = synthetic_mark_problems({"fig_calibration": unmarked, "fig_curving": marked,
+                                        "fig_new": unmarked, "fig_rail_rh": None})
+    assert [p.split(":")[0] for p in problems] == ["fig_calibration", "fig_curving", "fig_new",
+                                                   "fig_rail_rh"]
+    assert "no SYNTHETIC mark" in problems[0] and "marked SYNTHETIC" in problems[1]
+    assert "add it to SYNTHETIC_FIGURES or MODEL_FIGURES" in problems[2]
+
+
+def test_calibration_of_stand_in_days_is_marked():
+    table = pd.DataFrame({"p_predicted": [0.03, 0.05], "p_observed": [0.031, 0.049],
+                          "ci_lo": [0.02, 0.04], "ci_hi": [0.04, 0.06]})
+    assert plotting.is_marked_synthetic(plotting.plot_calibration(table, synthetic=True).figure)
+    assert not plotting.is_marked_synthetic(plotting.plot_calibration(table).figure)

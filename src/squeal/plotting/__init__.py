@@ -5,8 +5,9 @@ Functions draw onto a matplotlib ``Axes`` they are given (or a new one) and retu
 chapter composes figures and the CLI can save the same drawing to a file. One submodule per
 family of figures; every public name is importable from here (``squeal.plotting.<name>``):
 
-- :mod:`squeal.plotting.style` -- the book style, the text-size record of every figure's PNG,
-  the legibility rule, the SYNTHETIC mark;
+- :mod:`squeal.plotting.style` -- the book style, the text record of every figure's PNG, the
+  figure rules (legible text, one panel-letter style, no axis offsets), panel letters, the
+  SYNTHETIC mark;
 - :mod:`squeal.plotting.tables` -- :func:`book_table`;
 - :mod:`squeal.plotting.mechanics` -- the mechanics chapter (Figures 1-3, stability maps,
   nonlinear runs);
@@ -50,14 +51,21 @@ from squeal.plotting.network import MAX_PLOT_SITES, plot_network_fit, plot_poole
 from squeal.plotting.style import (
     BOOK_COLUMN_PX,
     MIN_TEXT_PX,
+    PANEL_LETTER_GID,
     PNG_TEXT_KEY,
     STYLE,
     SYNTHETIC_MARK,
     figure_png,
+    figure_problems,
+    figure_rule_problems,
     is_marked_synthetic,
+    label_panels,
     legibility_problems,
     mark_synthetic,
+    panel_label,
+    panels,
     png_text_record,
+    render_dpi,
     rendered_text_px,
     shown_width_px,
     use_book_style,
@@ -68,14 +76,20 @@ __all__ = [
     "BOOK_COLUMN_PX",
     "MAX_PLOT_SITES",
     "MIN_TEXT_PX",
+    "PANEL_LETTER_GID",
     "PNG_TEXT_KEY",
     "STYLE",
     "SYNTHETIC_MARK",
     "book_table",
     "figure_png",
+    "figure_problems",
+    "figure_rule_problems",
     "is_marked_synthetic",
+    "label_panels",
     "legibility_problems",
     "mark_synthetic",
+    "panel_label",
+    "panels",
     "plot_binned_squeal_probability",
     "plot_calibration",
     "plot_rail_humidity",
@@ -103,6 +117,7 @@ __all__ = [
     "plot_time_history",
     "plot_traction_creepage",
     "png_text_record",
+    "render_dpi",
     "rendered_text_px",
     "shown_width_px",
     "use_book_style",

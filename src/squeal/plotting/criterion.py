@@ -99,20 +99,23 @@ def _robust_location_scale(x):
 
 
 def plot_histogram_with_normal(samples, ax=None, bins: int = 80,
-                               quantile_range=(0.0005, 0.9995),
-                               xlabel="System parameter X [N s/m]", moment_law: bool = True):
+                               quantile_range=(0.0005, 0.9995), unit_scale: float = 1e-3,
+                               xlabel="System parameter X [kN s/m]",
+                               ylabel="Probability density [1/(kN s/m)]",
+                               moment_law: bool = True):
     """Histogram (as a density over all samples) of ``samples`` with two normal laws: the one of
     the same mean and standard deviation, and one placed by median and median absolute deviation.
 
-    Only samples between the ``quantile_range`` quantiles are binned, so a few extreme values do
-    not squash the picture; the legend says how many were left out. ``moment_law=False`` leaves
-    out the law of the sample's mean and standard deviation, for a sample of a law whose moments
-    do not exist (the sample's are then artefacts of the draw).
+    Samples are drawn times ``unit_scale`` (default: N s/m drawn in kN s/m), so the axes need no
+    exponent. Only samples between the ``quantile_range`` quantiles are binned, so a few extreme
+    values do not squash the picture; the legend says how many were left out.
+    ``moment_law=False`` leaves out the law of the sample's mean and standard deviation, for a
+    sample of a law whose moments do not exist (the sample's are then artefacts of the draw).
     """
     from scipy import stats
 
     ax = book_axes(ax)
-    x = np.asarray(samples, dtype=float)
+    x = unit_scale * np.asarray(samples, dtype=float)
     lo, hi = np.quantile(x, quantile_range)
     inside = (x >= lo) & (x <= hi)
     # Density relative to all samples: each sample weighs 1 / (n * bin width).
@@ -127,10 +130,9 @@ def plot_histogram_with_normal(samples, ax=None, bins: int = 80,
     if n_out:
         ax.plot([], [], " ", label=f"{n_out} of {x.size} samples off the axis")
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("Probability density [m/(N s)]")
+    ax.set_ylabel(ylabel)
     ax.set_ylim(0, 1.5 * ax.get_ylim()[1])  # headroom for the legend
     ax.xaxis.set_major_locator(plt.MaxNLocator(5))
-    ax.ticklabel_format(axis="both", style="sci", scilimits=(-3, 4))
     ax.legend(loc="upper left", fontsize=9)
     return ax
 

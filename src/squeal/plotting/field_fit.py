@@ -8,7 +8,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from squeal.plotting.style import book_axes, mark_synthetic, signed_text
+from squeal.plotting.style import book_axes, label_panels, mark_synthetic, signed_text
 
 
 def plot_friction_vs_humidity(rh_percent, mu, ax=None, label="eq (14)", points=None,
@@ -283,7 +283,7 @@ def plot_r2_distribution(r2_by_campaign: dict, sensitivity, r2_paper: float,
     ax_a.set_ylabel("Synthetic campaigns [-]")
     # An opaque legend: the paper's line must not run through its text.
     ax_a.legend(loc="upper left", fontsize=9, frameon=True, framealpha=0.9, edgecolor="none")
-    ax_a.set_title("(a) R² of synthetic campaigns", loc="left")
+    ax_a.set_title("R² of synthetic campaigns", loc="left")
     ax_b.fill_between(sensitivity["scale"], sensitivity["p05"], sensitivity["p95"], alpha=0.3,
                       label="5–95 % of campaigns")
     ax_b.plot(sensitivity["scale"], sensitivity["median"], "o-", label="median")
@@ -291,6 +291,7 @@ def plot_r2_distribution(r2_by_campaign: dict, sensitivity, r2_paper: float,
     ax_b.set_xlabel("Day-to-day friction scatter [× the generator's]")
     ax_b.set_ylabel(f"R² of {years:g}-year campaigns [-]")
     ax_b.legend(loc="lower left", fontsize=9)
-    ax_b.set_title("(b) R² against friction scatter", loc="left")
+    ax_b.set_title("R² against friction scatter", loc="left")
+    label_panels([ax_a, ax_b])
     fig.tight_layout()
     return fig

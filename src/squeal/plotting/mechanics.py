@@ -34,11 +34,11 @@ def plot_traction_creepage(creep, ratio, saturation_creep, ax=None, **line_kwarg
     ax.axvspan(sat_mrad, xi_mrad.max(), color=colors[1], alpha=0.12)
     f_sat = float(np.interp(sat_mrad, xi_mrad, ratio))
     ax.plot([sat_mrad], [f_sat], "o", color=colors[1])
-    ax.annotate("a) adhesion + slip:\nforce rises with creepage", (0.6 * sat_mrad, 0.1),
+    ax.annotate("region a, adhesion + slip:\nforce rises with creepage", (0.6 * sat_mrad, 0.1),
                 ha="center", fontsize=9)
-    ax.annotate("b) full sliding begins", (sat_mrad, f_sat), xytext=(sat_mrad, f_sat + 0.12),
+    ax.annotate("region b, full sliding begins", (sat_mrad, f_sat), xytext=(sat_mrad, f_sat + 0.12),
                 ha="center", fontsize=9, arrowprops={"arrowstyle": "->"})
-    ax.annotate("c) full sliding:\nnegative slope", (0.5 * (sat_mrad + xi_mrad.max()), 0.55),
+    ax.annotate("region c, full sliding:\nnegative slope", (0.5 * (sat_mrad + xi_mrad.max()), 0.55),
                 ha="center", fontsize=9)
     ax.set_xlabel("Lateral creepage ξ [mrad]")
     ax.set_ylabel("Traction ratio $Q_y/(\\mu N)$ [-]")
@@ -117,7 +117,7 @@ def plot_curving_schematic(ax=None, curve_radius_drawn: float = 8.0,
                 color="0.35")
     ax.set_aspect("equal")
     ax.axis("off")
-    ax.set_title("a) rigid bogie in a left-hand curve, plan view (not to scale)", fontsize=9)
+    ax.set_title("rigid bogie in a left-hand curve, plan view (not to scale)", fontsize=9)
     return ax
 
 
@@ -156,7 +156,7 @@ def plot_slip_velocity_triangle(ax=None, angle_of_attack_deg_drawn: float = 15.0
     ax.set_ylim(-0.15, 0.52)
     ax.set_aspect("equal")
     ax.axis("off")
-    ax.set_title("b) yaw angle and lateral slip velocity (angle exaggerated)", fontsize=9)
+    ax.set_title("yaw angle and lateral slip velocity (angle exaggerated)", fontsize=9)
     return ax
 
 

@@ -82,7 +82,9 @@ def output_html(output, md) -> str:
         if mime == "image/png":
             alt = data.get("text/plain", "figure")
             alt = "".join(alt) if isinstance(alt, list) else alt
-            return (f'<img src="data:image/png;base64,{value.strip()}" '
+            width = output.get("metadata", {}).get("image/png", {}).get("width")
+            width_attr = f' width="{int(width)}"' if width else ""
+            return (f'<img src="data:image/png;base64,{value.strip()}"{width_attr} '
                     f'alt="{html.escape(alt, quote=True)}">')
         if mime == "text/markdown":
             return md.render(value)

@@ -39,12 +39,15 @@ class Figure:
 
         from squeal import plotting
 
-        self.png = plotting.figure_png(fig)[0]
+        self.png, record = plotting.figure_png(fig)
+        self.width_px = record["display_width_px"]
         self.alt = alt
         plt.close(fig)
 
     def _repr_mimebundle_(self, include=None, exclude=None):
-        return {"image/png": base64.b64encode(self.png).decode("ascii"), "text/plain": self.alt}
+        # The PNG has more pixels than it is shown with: the width to show it at goes along.
+        return ({"image/png": base64.b64encode(self.png).decode("ascii"), "text/plain": self.alt},
+                {"image/png": {"width": self.width_px}})
 
 
 def show(items) -> None:
