@@ -14,9 +14,12 @@ source tree ``_build/pdf/src`` whose configuration does not execute anything, bu
 Jupyter Book's ``singlehtml`` builder (a few seconds), and prints that page with Chromium
 (Playwright) after MathJax has typeset every formula. Before printing it adds a title page with
 the build stamp (the one the executed first chapter glued), a table of contents with page
-numbers (read from a first print's PDF outline), breaks the page before every chapter, hides
-the navigation, the code of the figure cells and the buttons, and shows the execution report
-of the HTML build (the single-page build executes nothing, so its own report is empty).
+numbers (each heading's page read from the named destinations of a first print, which Chromium
+writes for every linked id; printed again until the numbers no longer move), breaks the page
+before every chapter, keeps every heading on one page with the start of its text, prints display
+equations within the text width (in colour #010203, by which tests/pdf_check.py finds them),
+hides the navigation, the code of the figure cells and the buttons, and shows the execution
+report of the HTML build (the single-page build executes nothing, so its own report is empty).
 
 Usage: ``python _ext/book_pdf.py`` (from the repository root, after ``make book``).
 """
@@ -42,6 +45,8 @@ OUT = ROOT / "_build" / "pdf"
 GLUE_CELL_TAG = "remove-cell"
 MATHJAX_WAIT_S = 60.0
 LOAD_TIMEOUT_S = 300.0
+# Prints until the contents' page numbers are those of the headings (usually two).
+MAX_PRINTS = 4
 
 # Everything the reader of a printed page has no use for, and the page layout of the print.
 PRINT_CSS = """
@@ -61,7 +66,17 @@ html, body { background: white !important; }
 .bd-main .bd-content .bd-article h1:first-of-type { display: block !important; }
 .bd-main .bd-content { margin-left: 0 !important; }
 figure, .cell_output img, table, mjx-container[display="true"] { break-inside: avoid; }
-h1, h2, h3, h4 { break-after: avoid; }
+/* A heading stays on one page, and on the page of what follows it. */
+h1, h2, h3, h4 { break-after: avoid; break-inside: avoid; }
+h1 + *, h2 + *, h3 + *, h4 + * { break-before: avoid; }
+p { orphans: 3; widows: 3; }
+/* Display equations: never clipped by a scroll box (a print cannot scroll), scaled down to the
+   text width if wider (_ext/book_pdf.py FIT_EQUATIONS_JS), and in the colour the PDF check
+   finds them by (tests/pdf_check.py EQUATION_RGB; indistinguishable from black). */
+div.math, div.math mjx-container[display="true"], mjx-container[display="true"] {
+  overflow: visible !important;
+}
+mjx-container[display="true"] { color: #010203 !important; }
 .book-pdf-chapter { break-before: page; }
 .book-pdf-title { height: 240mm; display: flex; flex-direction: column;
   justify-content: center; break-after: page; }
@@ -77,6 +92,31 @@ h1, h2, h3, h4 { break-after: avoid; }
 .book-pdf-toc a { color: inherit; text-decoration: none; }
 """
 
+# Runs in the page laid out at the print's text width: every display equation wider than its
+# box is scaled down to fit (its SVG's width set, the height follows), at most to MIN_SCALE of
+# its size (a wider one stays wider, and the PDF check fails on it). Returns the scales used.
+FIT_EQUATIONS_JS = """(minScale) => {
+  const scales = [];
+  for (const m of document.querySelectorAll('mjx-container[display="true"]')) {
+    const svg = m.querySelector('svg');
+    if (!svg) continue;
+    const room = m.parentElement.getBoundingClientRect().width
+        - Array.from(m.parentElement.querySelectorAll(':scope > .eqno'))
+              .reduce((w, e) => w + e.getBoundingClientRect().width, 0);
+    const width = svg.getBoundingClientRect().width;
+    if (width <= room || !width) continue;
+    const scale = Math.max(minScale, room / width);
+    svg.style.width = (width * scale) + 'px';
+    svg.style.height = 'auto';
+    scales.push(scale);
+  }
+  return scales;
+}"""
+# Smallest scale a display equation is printed at to fit the text width.
+MIN_EQUATION_SCALE = 0.75
+# Width [CSS px] of the print's text column: A4 (210 mm) less the 15 mm margins, at 96 px/in.
+PRINT_COLUMN_PX = (210 - 2 * 15) / 25.4 * 96
+
 # Runs in the page: light theme, a page break before every chapter, the title page and the
 # table of contents (page numbers from ``pages``: heading id -> page), returns the headings.
 PREPARE_JS = """([title, subtitle, lines, pages]) => {
@@ -87,13 +127,42 @@ PREPARE_JS = """([title, subtitle, lines, pages]) => {
   const chapters = Array.from(article.querySelectorAll('section.tex2jax_ignore'))
       .filter((s) => s.querySelector(':scope > h1, :scope > h2'));
   chapters.slice(1).forEach((s) => s.classList.add('book-pdf-chapter'));
+  // A heading's text with its formulas written as text (R², κ): MathJax's MathML of each
+  // formula read as plain characters, superscript and subscript digits as such.
+  const supChars = {'0': '⁰', '1': '¹', '2': '²', '3': '³', '4': '⁴', '5': '⁵', '6': '⁶', '7': '⁷',
+               '8': '⁸', '9': '⁹', '+': '⁺', '-': '⁻', '−': '⁻', 'n': 'ⁿ', 'i': 'ⁱ'};
+  const subChars = {'0': '₀', '1': '₁', '2': '₂', '3': '₃', '4': '₄', '5': '₅', '6': '₆', '7': '₇',
+               '8': '₈', '9': '₉', '+': '₊', '-': '₋', '−': '₋'};
+  const script = (text, table, mark) => Array.from(text).every((c) => c in table)
+      ? Array.from(text).map((c) => table[c]).join('') : mark + text;
+  const up = (node) => script(mathText(node), supChars, '^');
+  const down = (node) => script(mathText(node), subChars, '_');
+  const mathText = (node) => {
+    const kids = Array.from(node.children);
+    const name = node.localName;
+    if (name === 'msup' && kids.length === 2) return mathText(kids[0]) + up(kids[1]);
+    if (name === 'msub' && kids.length === 2) return mathText(kids[0]) + down(kids[1]);
+    if (name === 'msubsup' && kids.length === 3)
+      return mathText(kids[0]) + down(kids[1]) + up(kids[2]);
+    if (!kids.length) return (node.textContent || '').normalize('NFKC');
+    return kids.map(mathText).join('');
+  };
+  const headingText = (h) => {
+    const copy = h.cloneNode(true);
+    copy.querySelectorAll('.headerlink').forEach((e) => e.remove());
+    for (const m of copy.querySelectorAll('mjx-container')) {
+      const math = m.querySelector('mjx-assistive-mml math, math');
+      m.replaceWith(document.createTextNode(math ? mathText(math) : ''));
+    }
+    return copy.textContent.replace(/\\s+/g, ' ').replace('#', '').trim();
+  };
   const entries = [];
   for (const s of chapters) {
     const h = s.querySelector(':scope > h1, :scope > h2');
-    entries.push({id: s.id, text: h.innerText.replace('#', '').trim(), level: 2});
+    entries.push({id: s.id, text: headingText(h), level: 2});
     for (const sub of s.querySelectorAll(':scope > section')) {
       const h3 = sub.querySelector(':scope > h3');
-      if (h3) entries.push({id: sub.id, text: h3.innerText.replace('#', '').trim(), level: 3});
+      if (h3) entries.push({id: sub.id, text: headingText(h3), level: 3});
     }
   }
   const titlePage = document.createElement('div');
@@ -227,23 +296,14 @@ def execution_report_html() -> str | None:
     return table.replace("\u2705", "ok").replace("\u274c", "failed")
 
 
-def _outline_pages(pdf: bytes) -> dict[str, int]:
-    """Heading text -> page number (1-based) from the PDF's outline (bookmarks)."""
+def destination_pages(pdf: bytes) -> dict[str, int]:
+    """Element id -> page number (1-based) of every named destination of the PDF (Chromium
+    writes one for each id a link of the page points to: every entry of the contents)."""
     from pypdf import PdfReader
 
     reader = PdfReader(io.BytesIO(pdf))
-    pages: dict[str, int] = {}
-
-    def walk(items):
-        for item in items:
-            if isinstance(item, list):
-                walk(item)
-            else:
-                title = re.sub(r"\s+", " ", item.title.replace("#", "")).strip()
-                pages.setdefault(title, reader.get_destination_page_number(item) + 1)
-
-    walk(reader.outline)
-    return pages
+    return {str(name).lstrip("/"): reader.get_destination_page_number(dest) + 1
+            for name, dest in reader.named_destinations.items()}
 
 
 def print_pdf(page: Path, target: Path, stamp: str) -> tuple[int, float]:
@@ -300,13 +360,20 @@ def print_pdf(page: Path, target: Path, stamp: str) -> tuple[int, float]:
                                       'color:#555"><span class="pageNumber"></span></div>',
                    "margin": {"top": "16mm", "bottom": "18mm", "left": "15mm",
                               "right": "15mm"}}
+        # Equations are fitted at the print's text width (the window only lays them out).
+        tab.set_viewport_size({"width": round(PRINT_COLUMN_PX), "height": 1400})
+        tab.emulate_media(media="print")
+        tab.evaluate(FIT_EQUATIONS_JS, MIN_EQUATION_SCALE)
         entries = tab.evaluate(PREPARE_JS, [title, subtitle, lines, {}])
-        first = tab.pdf(**(options | {"tagged": False}))  # only for its outline
-        by_title = _outline_pages(first)
-        pages = {e["id"]: by_title.get(re.sub(r"\s+", " ", e["text"]).strip(), "")
-                 for e in entries}
-        tab.evaluate(PREPARE_JS, [title, subtitle, lines, pages])
-        pdf = tab.pdf(**options)
+        pages: dict[str, int] = {}
+        for _ in range(MAX_PRINTS):
+            pdf = tab.pdf(**options)
+            found = destination_pages(pdf)
+            now = {e["id"]: found.get(e["id"], "") for e in entries}
+            if now == pages:
+                break  # the numbers printed are the pages the headings are on
+            pages = now
+            tab.evaluate(PREPARE_JS, [title, subtitle, lines, pages])
         context.close()
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.with_suffix(".pdf.partial")
