@@ -31,6 +31,10 @@ CDN_MATHJAX = "https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-svg.js"
 PAGES = {
     "index.md": """# A small book
 
+```{figure} start.png
+A start.
+```
+
 Squeal goes back to {cite:t}`rudd1976`. The model is in {ref}`sec-model`; its friction law is
 eq {eq}`eq-14` and its figure is {numref}`fig-line`.
 """,
@@ -66,6 +70,7 @@ def mini_book(tmp_path_factory) -> Path:
     shutil.copy(ROOT / "_config.yml", src / "_config.yml")
     shutil.copy(ROOT / "references.bib", src / "references.bib")
     shutil.copytree(ROOT / "_ext", src / "_ext")
+    shutil.copytree(ROOT / "_static", src / "_static")  # the book's own style sheet
     (src / "_toc.yml").write_text(
         "format: jb-book\nroot: index\nparts:\n  - caption: Chapters\n    numbered: true\n"
         "    chapters:\n      - file: model\n  - caption: Back matter\n    chapters:\n"
@@ -76,6 +81,8 @@ def mini_book(tmp_path_factory) -> Path:
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([0, 1], [0, 1])
     (src / "line.png").write_bytes(plotting.figure_png(fig)[0])  # with its text-size record
+    ax.set_title("start")
+    (src / "start.png").write_bytes(plotting.figure_png(fig)[0])
     plt.close(fig)
     result = subprocess.run([str(JB), "build", str(src), "-W", "--keep-going"],
                             capture_output=True, text=True, timeout=600)
@@ -120,6 +127,9 @@ def test_good_book_passes_served_and_from_disk(mini_book, tmp_path):
         assert report.overflow_wide == []
     (name, px, _), = model["http"].figure_text_px
     assert name.startswith("line") and px >= plotting.MIN_TEXT_PX
+    assert model["http"].phone_page_width == 390
+    assert model["http"].n_display_math == 2 and 0 < model["http"].widest_math_ratio < 1
+    assert model["http"].first_figure_top < 900
     assert (tmp_path / "shots" / "model.png").stat().st_size > 10_000
     assert (tmp_path / "shots" / "model.dark.png").exists()
 
@@ -254,3 +264,90 @@ def test_fails_on_a_figure_with_text_too_small_or_without_its_record(book_copy):
     problems = problems_of(book_copy)
     assert problems == [f"model.html [http]: figure {image.name} has no text-size record (not "
                         "drawn through squeal.plotting.use_book_style)"]
+
+
+def test_fails_when_the_phone_page_scrolls_sideways(book_copy):
+    """500 px of text fit the 1280 px column but stick out of a phone's page."""
+    wide = "<p style='width: 500px'>a line of prose set too wide for a phone</p>"
+    assert edit_pages(book_copy, ARTICLE_TEXT, wide + ARTICLE_TEXT) == 1
+    problems = problems_of(book_copy)
+    assert any("model.html [http]: at 390 px: the page scrolls sideways" in p
+               for p in problems), problems
+    assert any("at 390 px: sticks out of the article: p" in p for p in problems), problems
+    assert not any("at 1280 px" in p for p in problems), problems
+
+
+def test_fails_on_code_that_breaks_words_and_on_light_captions(book_copy):
+    code = "<div class='highlight'><pre style='overflow-wrap: anywhere'>x = 1</pre></div>"
+    assert edit_pages(book_copy, ARTICLE_TEXT, code + ARTICLE_TEXT) == 1
+    assert edit_pages(book_copy, "<figcaption>", "<figcaption style='font-weight: 300'>") == 2
+    problems = problems_of(book_copy)
+    assert any('model.html [http]: code may break inside a word: "x = 1" (overflow-wrap: '
+               "anywhere" in p for p in problems), problems
+    assert any("caption lighter than normal weight" in p and "(weight 300)" in p
+               for p in problems), problems
+
+
+def test_book_style_keeps_code_whole_and_captions_normal(book_copy):
+    """The book's style sheet: code wraps at spaces on a wide page and scrolls on a phone,
+    never inside a word; captions at weight 400."""
+    code = "<div class='highlight'><pre>" + "word " * 200 + "</pre></div>"
+    assert edit_pages(book_copy, ARTICLE_TEXT, code + ARTICLE_TEXT) == 1
+    problems, reports = check_book(book_copy, modes=("http",))
+    assert problems == []
+    model = next(r for r in reports if r.page == "model.html")
+    assert any("scrolls sideways: pre" in o for o in model.overflow_phone)
+
+
+def test_fails_on_a_figure_that_breaks_the_figure_rules(book_copy):
+    plotting.use_book_style()
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([0, 1], [1e7, 1.1e7])
+    ax.set_title("a) lettered by hand")
+    (image,) = (book_copy / "_images").glob("line*.png")
+    image.write_bytes(plotting.figure_png(fig)[0])
+    plt.close(fig)
+    problems = problems_of(book_copy)
+    assert any(f"figure {image.name}: hand-made panel letter 'a) lettered by hand'" in p
+               for p in problems), problems
+    assert any(f"figure {image.name}: offset or exponent '1e7'" in p for p in problems)
+
+
+def test_first_part_chapter_needs_a_figure_on_its_first_screen(mini_book, tmp_path):
+    """The root page and the first part's chapters (the mini book's model page): a figure
+    starting below the first 900 px fails, unless the chapter is still pending (a warning)."""
+    import html_check
+
+    src = tmp_path / "src"
+    shutil.copytree(mini_book.parent.parent, src)
+    html = src / "_build" / "html"
+    assert html_check.first_part_pages(html) == ["index.html", "model.html"]
+    assert edit_pages(html, ARTICLE_TEXT, "<div style='height: 1200px'></div>" + ARTICLE_TEXT) \
+        == 1
+    problems, reports = check_book(html, modes=("http",))
+    assert [str(p) for p in problems] == [
+        "model.html [http]: first figure at " + str(round(next(
+            r.first_figure_top for r in reports if r.page == "model.html")))
+        + " px, not within the first 900 px at 1280 x 900"]
+    pending = frozenset({"model.html", "index.html"})
+    problems, warnings = html_check.first_screen_problems(html, reports, pending)
+    assert problems == []
+    assert warnings[0] == "index.html: passes now, remove it from FIRST_SCREEN_PENDING"
+    assert warnings[1].startswith("model.html: first figure at ")
+
+
+def test_inline_names_get_break_opportunities_at_dots_and_slashes():
+    sys.path.insert(0, str(ROOT / "_ext"))
+    try:
+        import inline_breaks
+    finally:
+        sys.path.pop(0)
+    html = ('<p><code class="docutils literal notranslate"><span class="pre">'
+            'squeal.studies.recovery</span></code> and <code>a.b</code> and '
+            '<code class="docutils literal notranslate"><span class="pre">'
+            'site=&lt;id&gt;/part-*.parquet</span></code> in a.b.</p>')
+    assert inline_breaks.add_breaks(html) == (
+        '<p><code class="docutils literal notranslate"><span class="pre">'
+        'squeal.<wbr>studies.<wbr>recovery</span></code> and <code>a.b</code> and '
+        '<code class="docutils literal notranslate"><span class="pre">'
+        'site=&lt;id&gt;/<wbr>part-*.<wbr>parquet</span></code> in a.b.</p>')

@@ -26,22 +26,34 @@ P_DRY, P_HUMID = (float(models.squeal_probability_vs_humidity(h))
                   for h in (0.0, 100.0))
 
 
-def png_uri() -> str:
+def figure() -> tuple[str, int]:
+    """A figure of the book as a data URI, and the width [CSS px] the book shows it at."""
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([0, 1], [0, 1])
-    png, _ = plotting.figure_png(fig)
+    png, record = plotting.figure_png(fig)
     plt.close(fig)
-    return "data:image/png;base64," + base64.b64encode(png).decode()
+    return "data:image/png;base64," + base64.b64encode(png).decode(), record["display_width_px"]
 
 
-def page(kappa=f"{KAPPA:.4f}", extra="") -> str:
+def contents(entries=(("1. The chapter", "2"),)) -> str:
+    return "<h2>Contents</h2><ol>" + "".join(
+        f'<li><a href="#s{i}">{text}</a> <span>{number}</span></li>'
+        for i, (text, number) in enumerate(entries)) + "</ol>"
+
+
+def page(kappa=f"{KAPPA:.4f}", extra="", toc=None, image_width=None, body_extra="") -> str:
+    uri, width = figure()
+    width = width if image_width is None else image_width
     return f"""<html><body>
 <p>commit 0123abcd, built 2026-12-16 15:04 UTC, squeal 0.1.0</p>
-<h2>Contents</h2><p><a href="#fig">Figure 1.1</a></p>
-<p style="break-before: page">The speed ratio is {kappa}; P is {P_DRY:.4f} in dry air and
-{P_HUMID:.4f} at saturation. {extra}</p>
+{contents() if toc is None else toc}
+<h2 id="s0" style="break-before: page">1. The chapter</h2>
+<p>The speed ratio is {kappa}; P is {P_DRY:.4f} in dry air and
+{P_HUMID:.4f} at saturation, see <a href="#fig">Figure 1.1</a>. {extra}</p>
 <h2>Execution report</h2><table><tr><th>Run Time (s)</th></tr><tr><td>1.0</td></tr></table>
-<figure id="fig"><img src="{png_uri()}"><figcaption>Figure 1.1 A line.</figcaption></figure>
+<figure id="fig"><img src="{uri}"{f' width="{width}"' if width else ''}>
+<figcaption>Figure 1.1 A line.</figcaption></figure>
+{body_extra}
 </body></html>"""
 
 
@@ -74,7 +86,9 @@ def make_pdf(tmp_path):
 def test_good_pdf_passes(make_pdf):
     problems, info = make_pdf(page())
     assert problems == []
-    assert info == {"pages": 2, "images": 1, "figures": 1, "internal_links": 1}
+    assert info == {"pages": 2, "images": 1, "figures": 1, "internal_links": 2,
+                    "contents_entries": 1, "blank_pages": 0, "min_ppi": 209,
+                    "equation_pages": 0}
 
 
 def test_fails_on_a_missing_headline_number_and_raw_tex(make_pdf):
@@ -85,7 +99,7 @@ def test_fails_on_a_missing_headline_number_and_raw_tex(make_pdf):
 
 
 def test_fails_on_a_missing_figure_and_lost_links(make_pdf):
-    html = page().replace('<a href="#fig">Figure 1.1</a>', "").replace(
+    html = page(toc="<h2>Contents</h2>").replace('<a href="#fig">Figure 1.1</a>', "").replace(
         "<figcaption>Figure 1.1 A line.</figcaption>", "")
     problems, _ = make_pdf(html.replace("<img", "<span").replace('src="data', 'title="x'))
     assert "Figure 1.1 is missing from the PDF" in problems
@@ -97,3 +111,57 @@ def test_fails_without_a_build_stamp_or_execution_report(make_pdf):
     problems, _ = make_pdf(page().replace("commit 0123abcd", "commit").replace("Run Time", ""))
     assert "the title page has no build stamp" in problems
     assert "no execution report (the how-to-reproduce page's table of runs)" in problems
+
+
+def test_fails_on_a_figure_printed_at_its_pixel_size(make_pdf):
+    """Shown one PNG pixel per CSS px (1/96 in), a figure prints at 96 px per inch."""
+    problems, info = make_pdf(page(image_width=0))
+    assert info["min_ppi"] == 96
+    assert any(p.startswith("image ") and "prints at 96 px per inch (< 200)" in p
+               for p in problems), problems
+
+
+def test_fails_on_contents_without_page_numbers_or_with_wrong_ones(make_pdf):
+    problems, _ = make_pdf(page(toc=contents((("1. The chapter", ""),))))
+    assert "1 of 1 entries of the contents have no page number, e.g. '1. The chapter'" \
+        in problems
+    problems, _ = make_pdf(page(toc=contents((("1. The chapter", "7"),))))
+    assert "1 entries of the contents give a wrong page: '1. The chapter' says 7, goes to 2" \
+        in problems
+
+
+def test_fails_on_a_formula_lost_in_the_contents(make_pdf):
+    html = page(toc=contents((("1. The real R 2", "2"),))).replace(
+        '<h2 id="s0" style="break-before: page">1. The chapter',
+        '<h2 id="s0" style="break-before: page">1. The real R 2')
+    problems, _ = make_pdf(html)
+    assert problems == ["contents entry '1. The real R 2': a formula's script lost"]
+    good = html.replace("R 2", "R\u00b2")
+    assert make_pdf(good)[0] == []
+
+
+def test_fails_on_a_blank_page(make_pdf):
+    blank = "<div style='break-before: page'></div><p style='break-before: page'>after</p>"
+    problems, info = make_pdf(page(body_extra=blank))
+    assert info["pages"] == 4 and "blank pages: [3]" in problems
+
+
+def test_fails_on_a_heading_at_the_foot_of_its_page(make_pdf):
+    toc = contents((("1. The chapter", "2"), ("1.1. A section", "3")))
+    stranded = ("<div style='break-before: page; height: 220mm'></div>"
+                "<h3 id='s1'>1.1. A section</h3>"
+                "<p style='break-before: page'>Its text, alone on the next page.</p>")
+    problems, _ = make_pdf(page(toc=toc, body_extra=stranded))
+    assert problems == [
+        "heading '1.1. A section' ends page 3: what follows it starts on the next page"]
+
+
+def test_fails_on_a_display_equation_wider_than_the_text(make_pdf):
+    """An equation as the print colours it (#010203), 900 px wide in a column of about 700."""
+    wide = ("<div style='color: #010203'><svg width='900' height='20'>"
+            "<rect width='900' height='20' fill='currentColor'/></svg></div>")
+    problems, info = make_pdf(page(body_extra=wide))
+    assert info["equation_pages"] == 1
+    assert "display equations wider than the text column on pages [2]" in problems
+    narrow = wide.replace("900", "300")
+    assert make_pdf(page(body_extra=narrow))[0] == []

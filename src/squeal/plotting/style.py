@@ -271,10 +271,20 @@ _LETTER_START = re.compile(r"^\(?[a-hA-H]\)(\s|$)")
 
 def panel_label(ax, letter: str):
     """Letter the panel ``ax`` the book's one way: "(a)" in bold, at the height of the panel's
-    title, just left of its top left corner (so a title, left or centred, stays free).
+    title, just left of its top left corner -- or of its centred title, if that is wider than
+    the panel (so no title is overdrawn).
 
     Returns the ``Text`` artist (gid ``"panel-letter"``)."""
-    return ax.annotate(f"({letter})", xy=(0.0, 1.0), xycoords="axes fraction",
+    from matplotlib.transforms import Bbox
+
+    def corner(renderer):
+        box = ax.get_window_extent(renderer)
+        left = box.x0
+        if ax.title.get_visible() and ax.title.get_text().strip():
+            left = min(left, ax.title.get_window_extent(renderer).x0)
+        return Bbox.from_bounds(left, box.y1, 1.0, 1.0)
+
+    return ax.annotate(f"({letter})", xy=(0.0, 0.0), xycoords=corner,
                        xytext=(-3.0, plt.rcParams["axes.titlepad"]),
                        textcoords="offset points", ha="right", va="baseline",
                        fontsize=plt.rcParams["axes.titlesize"], fontweight="bold",
