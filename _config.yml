@@ -52,7 +52,7 @@ sphinx:
   # Book plumbing in _ext/: the paper's equation numbers, offline MathJax + notebook downloads,
   # chapters executed in parallel, kernels forked from a process with the libraries imported,
   # {numref} targets unpickled once per page,
-  # author-year labels in the bibliography, break opportunities in long inline names.
+  # author-year labels in the bibliography, break opportunities in long names and code lines.
   local_extensions:
     paper_equations: _ext/
     offline_assets: _ext/
@@ -60,7 +60,7 @@ sphinx:
     parallel_read: _ext/
     fork_kernels: _ext/
     numref_targets: _ext/
-    inline_breaks: _ext/
+    line_breaks: _ext/
   config:
     # Chapters are executed in parallel processes, longest first (_ext/parallel_read.py);
     # 0 = one process per CPU. Every chapter is still executed on every build.

@@ -44,8 +44,8 @@ RAW_TEX = ("$$", "\\(", "\\[", "\\frac", "\\begin{", "\\end{", "\\mathrm", "\\sq
 MIN_PPI = 200.0
 #: Fill colour of display equations in the print (``_ext/book_pdf.py`` sets it as #010203).
 EQUATION_RGB = (1 / 255, 2 / 255, 3 / 255)
-#: Text at least this large [pt] is a heading's (the book's body text prints at 12 pt).
-HEADING_MIN_PT = 15.0
+#: Text at least this large [pt] is a heading's (body text prints at 12 pt, headings at 14 or more).
+HEADING_MIN_PT = 13.5
 #: Below this height [pt] from the foot of the page: the page number.
 FOOTER_PT = 40.0
 # A lone letter followed by a digit in an entry of the contents: a formula's superscript or

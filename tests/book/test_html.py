@@ -336,18 +336,26 @@ def test_first_part_chapter_needs_a_figure_on_its_first_screen(mini_book, tmp_pa
     assert warnings[1].startswith("model.html: first figure at ")
 
 
-def test_inline_names_get_break_opportunities_at_dots_and_slashes():
+def test_names_and_code_lines_get_break_opportunities_between_their_parts():
     sys.path.insert(0, str(ROOT / "_ext"))
     try:
-        import inline_breaks
+        import line_breaks
     finally:
         sys.path.pop(0)
     html = ('<p><code class="docutils literal notranslate"><span class="pre">'
             'squeal.studies.recovery</span></code> and <code>a.b</code> and '
             '<code class="docutils literal notranslate"><span class="pre">'
             'site=&lt;id&gt;/part-*.parquet</span></code> in a.b.</p>')
-    assert inline_breaks.add_breaks(html) == (
+    assert line_breaks.add_breaks(html) == (
         '<p><code class="docutils literal notranslate"><span class="pre">'
         'squeal.<wbr>studies.<wbr>recovery</span></code> and <code>a.b</code> and '
         '<code class="docutils literal notranslate"><span class="pre">'
         'site=&lt;id&gt;/<wbr>part-*.<wbr>parquet</span></code> in a.b.</p>')
+    code = ('<div class="highlight"><pre><span class="n">np</span><span class="o">.</span>'
+            '<span class="n">linspace</span><span class="p">(</span><span class="mi">0</span>'
+            '<span class="p">)</span> <span class="c1"># a.b</span></pre></div>')
+    broken = line_breaks.add_breaks(code)
+    assert broken == code.replace('">.</span>', '">.</span><wbr>').replace(
+        '">(</span>', '">(</span><wbr>').replace('">)</span>', '">)</span><wbr>')
+    assert line_breaks.add_breaks(broken) == broken  # once only
+    assert re.sub(r"<[^>]+>", "", broken) == re.sub(r"<[^>]+>", "", code)  # same text

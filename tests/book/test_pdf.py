@@ -28,6 +28,7 @@ P_DRY, P_HUMID = (float(models.squeal_probability_vs_humidity(h))
 
 def figure() -> tuple[str, int]:
     """A figure of the book as a data URI, and the width [CSS px] the book shows it at."""
+    plotting.use_book_style()
     fig, ax = plt.subplots(figsize=(3, 2))
     ax.plot([0, 1], [0, 1])
     png, record = plotting.figure_png(fig)
