@@ -3,7 +3,8 @@
 Used by the per-chapter tests. Executed notebooks are written under ``_build/papermill/``.
 Every chapter a test runs is also held to the book's figure rules: legible text, one
 panel-letter style and no axis offsets (``squeal.plotting.figure_problems``), and the SYNTHETIC
-mark on exactly the glued figures drawn from the synthetic stand-in (:data:`SYNTHETIC_FIGURES`).
+mark on exactly the panels of glued figures drawn from the synthetic stand-in
+(:data:`FIGURE_SOURCES`).
 """
 
 from __future__ import annotations
@@ -22,21 +23,33 @@ from squeal.plotting import figure_problems, png_text_record
 OUTPUT = BUILD / "papermill"
 SCRAPBOOK_KEY = "scrapbook"
 
-#: Glued figures drawn from the synthetic stand-in (simulated campaigns, days, networks, rail
-#: weather): every panel must carry the SYNTHETIC mark (``squeal.plotting.mark_synthetic``).
-SYNTHETIC_FIGURES = frozenset({
-    "fig_field_days", "fig_field_fit", "fig_r2_distribution", "fig_calibration",
-    "fig_rail_rh", "fig_network_forest", "fig_network_simultaneous",
-})
-#: Glued figures drawn from the paper's equations and constants or the model's own Monte Carlo
-#: (no stand-in data): they must not carry the mark.
-MODEL_FIGURES = frozenset({
-    "fig_at_a_glance", "fig_friction_humidity", "fig_traction_creepage", "fig_curving",
-    "fig_creep_force_law", "fig_stability_maps", "fig_time_histories", "fig_growth_check",
-    "fig_finite_kicks", "fig_limit_cycle", "fig_damping_distributions",
-    "fig_monte_carlo_check", "fig_speed_laws", "fig_x_distribution", "fig_simple_model",
-    "fig_eq16_family", "fig_sensitivity",
-})
+#: What each glued figure of the book is drawn from, panel by panel: "synthetic" (the synthetic
+#: stand-in: simulated campaigns, days, passes, networks, rail weather), whose panels must carry
+#: the SYNTHETIC mark (``squeal.plotting.mark_synthetic``), or "other" (the paper's equations
+#: and constants, the model's own Monte Carlo, measured benchmark runs), whose panels must not.
+#: One word for every panel, or a tuple with one per panel (in the order of
+#: ``squeal.plotting.panels``). A figure not listed fails the chapter's test.
+FIGURE_SOURCES = {
+    # Part I
+    "fig_intro": ("synthetic", "other", "other"),
+    "fig_at_a_glance": "other",
+    "fig_stability_maps": "other", "fig_traction_creepage": "other", "fig_curving": "other",
+    "fig_creep_force_law": "other",
+    "fig_damping_distributions": "other", "fig_monte_carlo_check": "other",
+    "fig_speed_laws": "other", "fig_x_distribution": "other",
+    "fig_simple_model": "other", "fig_eq16_family": "other", "fig_sensitivity": "other",
+    "fig_field_fit": "synthetic", "fig_friction_humidity": "other",
+    "fig_field_days": "synthetic", "fig_r2_distribution": "synthetic",
+    "fig_significance": "synthetic",
+    # Part II
+    "fig_rivals": "synthetic", "fig_calibration": "synthetic",
+    "fig_time_histories": "other", "fig_growth_check": "other", "fig_finite_kicks": "other",
+    "fig_limit_cycle": "other",
+    "fig_speed_threshold": "synthetic", "fig_rail_rh": "synthetic",
+    "fig_network_forest": "synthetic", "fig_network_simultaneous": "synthetic",
+    # Part III
+    "fig_scaling": "other", "fig_ci_phases": "other",
+}
 
 
 def chapter_path(name: str) -> Path:
@@ -119,21 +132,32 @@ def glued_figure_records(name: str) -> dict[str, dict | None]:
             for name, png in _glued(notebook, "image/png")}
 
 
-def synthetic_mark_problems(records: dict[str, dict | None]) -> list[str]:
-    """One line per glued figure (glue name -> text record) whose SYNTHETIC mark does not match
-    its source: a :data:`SYNTHETIC_FIGURES` figure with a panel unmarked, a
-    :data:`MODEL_FIGURES` figure marked, or a figure in neither list."""
+def synthetic_mark_problems(records: dict[str, dict | None],
+                            sources: dict | None = None) -> list[str]:
+    """One line per glued figure (glue name -> text record) whose SYNTHETIC marks do not match
+    what its panels are drawn from (:data:`FIGURE_SOURCES`, or ``sources``): a panel of the
+    synthetic stand-in unmarked, another panel marked, or a figure not listed."""
+    sources = FIGURE_SOURCES if sources is None else sources
     problems = []
     for name, record in sorted(records.items()):
-        marked = bool(record and record.get("synthetic"))
-        if name in SYNTHETIC_FIGURES and not marked:
-            problems.append(f"{name}: drawn from the synthetic stand-in, but a panel has no "
-                            "SYNTHETIC mark (squeal.plotting.mark_synthetic)")
-        elif name in MODEL_FIGURES and marked:
-            problems.append(f"{name}: drawn from the model, but marked SYNTHETIC")
-        elif name not in SYNTHETIC_FIGURES | MODEL_FIGURES:
-            problems.append(f"{name}: a new figure: add it to SYNTHETIC_FIGURES or "
-                            "MODEL_FIGURES in tests/chapter_runner.py")
+        if name not in sources:
+            problems.append(f"{name}: a new figure: say what its panels are drawn from in "
+                            "FIGURE_SOURCES of tests/chapter_runner.py")
+            continue
+        marked = list((record or {}).get("marked_panels", []))
+        source = sources[name]
+        wanted = [source] * len(marked) if isinstance(source, str) else list(source)
+        if len(wanted) != len(marked):
+            problems.append(f"{name}: {len(marked)} panels, FIGURE_SOURCES names {len(wanted)}")
+            continue
+        for i, (what, mark) in enumerate(zip(wanted, marked, strict=True)):
+            panel = f"panel {'abcdefghijklmnopqrstuvwxyz'[i]}" if len(marked) > 1 else "the panel"
+            if what == "synthetic" and not mark:
+                problems.append(f"{name}: {panel} is drawn from the synthetic stand-in, but has "
+                                "no SYNTHETIC mark (squeal.plotting.mark_synthetic)")
+            elif what != "synthetic" and mark:
+                problems.append(f"{name}: {panel} is not drawn from the stand-in, but is "
+                                "marked SYNTHETIC")
     return problems
 
 

@@ -70,8 +70,7 @@ PHONE_VIEWPORT = {"width": 390, "height": 844}
 FIRST_SCREEN_PENDING = frozenset({
     "chapters/intro.html", "chapters/at-a-glance.html", "chapters/mechanics.html",
     "chapters/probabilistic-criterion.html", "chapters/simple-vs-complex.html",
-    "chapters/field-fit.html", "chapters/reproduction.html", "chapters/beyond.html",
-    "chapters/network.html",
+    "chapters/field-fit.html", "chapters/reproduction.html",
 })
 # Jupyter Book's top-level index.html only redirects to the root chapter.
 META_REFRESH = re.compile(r'<meta[^>]+http-equiv="refresh"[^>]+url=([^"]+)"', re.IGNORECASE)

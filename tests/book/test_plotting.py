@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
-from chapter_runner import MODEL_FIGURES, SYNTHETIC_FIGURES, synthetic_mark_problems  # noqa: E402
+from chapter_runner import FIGURE_SOURCES, synthetic_mark_problems  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from squeal import plotting  # noqa: E402
@@ -205,16 +205,27 @@ def test_histogram_of_x_draws_kilonewton_seconds_without_exponent():
     assert -40 < ax.get_xlim()[0] < ax.get_xlim()[1] < -20
 
 
-def test_each_glued_figure_is_marked_synthetic_exactly_when_drawn_from_the_stand_in():
-    assert not SYNTHETIC_FIGURES & MODEL_FIGURES
-    marked, unmarked = {"synthetic": True}, {"synthetic": False}
-    assert synthetic_mark_problems({"fig_field_fit": marked, "fig_curving": unmarked}) == []
-    problems = synthetic_mark_problems({"fig_calibration": unmarked, "fig_curving": marked,
-                                        "fig_new": unmarked, "fig_rail_rh": None})
-    assert [p.split(":")[0] for p in problems] == ["fig_calibration", "fig_curving", "fig_new",
-                                                   "fig_rail_rh"]
-    assert "no SYNTHETIC mark" in problems[0] and "marked SYNTHETIC" in problems[1]
-    assert "add it to SYNTHETIC_FIGURES or MODEL_FIGURES" in problems[2]
+def test_each_glued_panel_is_marked_synthetic_exactly_when_drawn_from_the_stand_in():
+    assert all(s in ("synthetic", "other") for v in FIGURE_SOURCES.values()
+               for s in ((v,) if isinstance(v, str) else v))
+    fig, (ax_a, ax_b) = plt.subplots(1, 2)
+    plotting.plot_squeal_events_vs_humidity(days_table(), ax=ax_a, synthetic=True)
+    ax_b.plot([0, 1], [0, 1])
+    mixed = plotting.figure_png(fig)[1]
+    assert mixed["marked_panels"] == [True, False] and mixed["synthetic"] is False
+    one = {"marked_panels": [True]}
+    sources = {"fig_a": "synthetic", "fig_b": "other", "fig_mixed": ("synthetic", "other")}
+    assert synthetic_mark_problems({"fig_a": one, "fig_mixed": mixed}, sources) == []
+    problems = synthetic_mark_problems(
+        {"fig_a": {"marked_panels": [False]}, "fig_b": one, "fig_new": one,
+         "fig_mixed": {"marked_panels": [True, True]}}, sources)
+    assert problems == [
+        "fig_a: the panel is drawn from the synthetic stand-in, but has no SYNTHETIC mark "
+        "(squeal.plotting.mark_synthetic)",
+        "fig_b: the panel is not drawn from the stand-in, but is marked SYNTHETIC",
+        "fig_mixed: panel b is not drawn from the stand-in, but is marked SYNTHETIC",
+        "fig_new: a new figure: say what its panels are drawn from in FIGURE_SOURCES of "
+        "tests/chapter_runner.py"]
 
 
 def test_calibration_of_stand_in_days_is_marked():

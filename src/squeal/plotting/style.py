@@ -102,7 +102,8 @@ def figure_png(fig, dpi: float | None = None) -> tuple[bytes, dict]:
     ``display_dpi`` (``fig.dpi``: CSS px per inch at which the book shows it) and
     ``display_width_px`` (its width so shown), ``min_font_pt`` and ``smallest_text`` (the
     smallest text and its size), ``n_panels``, ``synthetic`` (every data panel marked by
-    :func:`mark_synthetic`), ``panel_letters`` (drawn by :func:`panel_label`),
+    :func:`mark_synthetic`), ``marked_panels`` (for each of :func:`panels`, whether it is
+    marked), ``panel_letters`` (drawn by :func:`panel_label`),
     ``stray_letters`` (other texts that start like a panel letter, "a)" or "(b) ...") and
     ``offset_texts`` (offset or exponent texts of an axis, "1e5"). :func:`rendered_text_px`
     turns it into the CSS pixel height of the smallest text at a displayed width;
@@ -125,7 +126,7 @@ def figure_png(fig, dpi: float | None = None) -> tuple[bytes, dict]:
               "display_width_px": round(width_px * float(fig.dpi) / dpi),
               "min_font_pt": smallest[1], "smallest_text": smallest[0],
               "n_panels": sum(1 for ax in fig.axes if ax.has_data()),
-              "synthetic": is_marked_synthetic(fig),
+              "synthetic": is_marked_synthetic(fig), "marked_panels": marked_panels(fig),
               "panel_letters": _panel_letters(fig), "stray_letters": _stray_letters(fig),
               "offset_texts": _offset_texts(fig)}
     # A tEXt chunk right after IHDR (8 bytes signature + 25 bytes IHDR chunk).
@@ -245,21 +246,30 @@ def panels(fig) -> list:
     for ax in fig.axes:
         if not ax.get_visible() or not ax.has_data() or ax.get_label() == "<colorbar>":
             continue
-        place = tuple(round(float(v), 4) for v in ax.get_position().bounds)
+        place = _place(ax)
         if place not in places:
             places.add(place)
             found.append(ax)
     return found
 
 
+def _place(ax) -> tuple:
+    return tuple(round(float(v), 4) for v in ax.get_position().bounds)
+
+
+def marked_panels(fig) -> list[bool]:
+    """For each of :func:`panels` of ``fig``, whether it carries :func:`mark_synthetic` (on the
+    panel or on an axes drawn over it)."""
+    marked = {_place(ax) for ax in fig.axes
+              if any(t.get_gid() == "synthetic-mark" for t in ax.texts)}
+    return [_place(ax) in marked for ax in panels(fig)]
+
+
 def is_marked_synthetic(fig) -> bool:
     """True if every panel of ``fig`` that holds data carries :func:`mark_synthetic` (on the
     panel or on an axes drawn over it)."""
-    marked = {tuple(round(float(v), 4) for v in ax.get_position().bounds)
-              for ax in fig.axes if any(t.get_gid() == "synthetic-mark" for t in ax.texts)}
-    found = panels(fig)
-    return bool(found) and all(
-        tuple(round(float(v), 4) for v in ax.get_position().bounds) in marked for ax in found)
+    marks = marked_panels(fig)
+    return bool(marks) and all(marks)
 
 
 #: gid of the text :func:`panel_label` draws.
