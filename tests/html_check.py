@@ -65,13 +65,9 @@ MATHJAX_WAIT_S = 10.0
 WIDE_VIEWPORT = {"width": 1280, "height": 900}
 PHONE_VIEWPORT = {"width": 390, "height": 844}
 #: Chapters of the first part whose first figure is not yet on their first screen at
-#: 1280 x 900 (a warning each); every other chapter of the first part fails without one. Remove
-#: a chapter once it passes (the check says so).
-FIRST_SCREEN_PENDING = frozenset({
-    "chapters/intro.html", "chapters/at-a-glance.html", "chapters/mechanics.html",
-    "chapters/probabilistic-criterion.html", "chapters/simple-vs-complex.html",
-    "chapters/field-fit.html", "chapters/reproduction.html",
-})
+#: 1280 x 900 (a warning each); every other chapter of the first part fails without one. Add a
+#: chapter here only while it is being rewritten; the check says when it passes again.
+FIRST_SCREEN_PENDING: frozenset[str] = frozenset()
 # Jupyter Book's top-level index.html only redirects to the root chapter.
 META_REFRESH = re.compile(r'<meta[^>]+http-equiv="refresh"[^>]+url=([^"]+)"', re.IGNORECASE)
 
@@ -606,8 +602,12 @@ def main(argv: list[str] | None = None) -> int:
     part = first_part_pages(args.book)
     shown = [r.page for r in served if r.page in part and r.first_figure_top is not None
              and r.first_figure_top < WIDE_VIEWPORT["height"]]
+    tops = ", ".join(f"{r.page.removeprefix('chapters/').removesuffix('.html')} "
+                     + ("none" if r.first_figure_top is None else f"{r.first_figure_top:.0f}")
+                     for r in served if r.page in part)
     print(f"html check: a figure on the first screen ({WIDE_VIEWPORT['width']} x "
-          f"{WIDE_VIEWPORT['height']}) of {len(shown)} of {len(part)} first-part chapters")
+          f"{WIDE_VIEWPORT['height']}) of {len(shown)} of {len(part)} first-part chapters "
+          f"(first figure's top [px]: {tops})")
     for warning in warnings:
         print(f"  WARN {warning}")
     sizes = sorted((px, name, page.page) for page in served
