@@ -78,6 +78,12 @@ div.math, div.math mjx-container[display="true"], mjx-container[display="true"] 
 }
 mjx-container[display="true"] { color: #010203 !important; }
 .book-pdf-chapter { break-before: page; }
+/* A part begins a page itself: a break inside its wrapper, before its first chapter, would
+   leave the wrapper's top alone on a blank page. */
+.toctree-wrapper { break-before: page; }
+.toctree-wrapper > section.book-pdf-chapter:first-child { break-before: auto; }
+/* A heading and what follows it (KEEP_WITH_NEXT_JS) */
+.book-pdf-keep { break-inside: avoid; break-after: avoid; }
 .book-pdf-title { height: 240mm; display: flex; flex-direction: column;
   justify-content: center; break-after: page; }
 .book-pdf-title h1 { font-size: 26pt; line-height: 1.25; margin-bottom: 8mm; }
@@ -112,6 +118,51 @@ FIT_EQUATIONS_JS = """(minScale) => {
   }
   return scales;
 }"""
+# Runs in the page laid out for print: each heading, with the elements after it that show
+# nothing (a cell whose input is hidden and whose figure is glued further on) and the first one
+# that does, if it is at most ``maxHeight`` px tall, is put in one block that is not broken
+# across pages (break-after: avoid alone does not carry over an element that shows nothing, so
+# the heading stayed at the foot of a page with its figure on the next). Before that, the empty
+# spans that open a part are moved into its first chapter. Returns how many headings were kept.
+KEEP_WITH_NEXT_JS = """(maxHeight) => {
+  const article = document.querySelector('article.bd-article');
+  // An element shows something: text, or a figure, formula or table that takes room (a cell
+  // whose input is hidden and whose output is empty shows nothing, its copy button's icon
+  // hidden with it).
+  const seen = (e) => e.getBoundingClientRect().height > 0;
+  const shows = (e) => seen(e) && !!((e.innerText || '').trim()
+      || /^(IMG|SVG|TABLE)$/i.test(e.tagName)
+      || Array.from(e.querySelectorAll('img, svg, table, mjx-container')).some(seen));
+  // The id-holding empty spans before a part's first chapter go into that chapter: alone
+  // they would stay on the page before it, blank but for them.
+  for (const w of article.querySelectorAll('.toctree-wrapper')) {
+    const first = w.querySelector(':scope > section');
+    if (!first) continue;
+    for (const child of Array.from(w.children)) {
+      if (child === first) break;
+      if (!shows(child)) first.prepend(child);
+    }
+  }
+  let kept = 0;
+  for (const h of article.querySelectorAll('h1, h2, h3, h4')) {
+    if (h.closest('.book-pdf-keep, .book-pdf-title, .book-pdf-toc')) continue;
+    const group = [];
+    let e = h.nextElementSibling;
+    while (e && !shows(e)) { group.push(e); e = e.nextElementSibling; }
+    if (e && !/^H[1-6]$/.test(e.tagName) && e.getBoundingClientRect().height <= maxHeight)
+      group.push(e);
+    if (!group.length) continue;
+    const keep = document.createElement('div');
+    keep.className = 'book-pdf-keep';
+    h.before(keep);
+    keep.append(h, ...group);
+    kept += 1;
+  }
+  return kept;
+}"""
+# What a heading is kept with at most [CSS px]: half the printed page's text height (A4, 297 mm
+# less the 16 mm and 18 mm margins).
+KEEP_MAX_PX = (297 - 16 - 18) / 25.4 * 96 / 2
 # Smallest scale a display equation is printed at to fit the text width.
 MIN_EQUATION_SCALE = 0.75
 # Width [CSS px] of the print's text column: A4 (210 mm) less the 15 mm margins, at 96 px/in.
@@ -124,8 +175,11 @@ PREPARE_JS = """([title, subtitle, lines, pages]) => {
   document.documentElement.dataset.mode = 'light';
   const article = document.querySelector('article.bd-article');
   for (const old of article.querySelectorAll('.book-pdf-title, .book-pdf-toc')) old.remove();
+  // A section's own heading (possibly kept with what follows it, KEEP_WITH_NEXT_JS).
+  const own = (s, tags) => s.querySelector(tags.map(
+      (t) => `:scope > ${t}, :scope > .book-pdf-keep > ${t}`).join(', '));
   const chapters = Array.from(article.querySelectorAll('section.tex2jax_ignore'))
-      .filter((s) => s.querySelector(':scope > h1, :scope > h2'));
+      .filter((s) => own(s, ['h1', 'h2']));
   chapters.slice(1).forEach((s) => s.classList.add('book-pdf-chapter'));
   // A heading's text with its formulas written as text (R², κ): MathJax's MathML of each
   // formula read as plain characters, superscript and subscript digits as such.
@@ -158,10 +212,10 @@ PREPARE_JS = """([title, subtitle, lines, pages]) => {
   };
   const entries = [];
   for (const s of chapters) {
-    const h = s.querySelector(':scope > h1, :scope > h2');
+    const h = own(s, ['h1', 'h2']);
     entries.push({id: s.id, text: headingText(h), level: 2});
     for (const sub of s.querySelectorAll(':scope > section')) {
-      const h3 = sub.querySelector(':scope > h3');
+      const h3 = own(sub, ['h3']);
       if (h3) entries.push({id: sub.id, text: headingText(h3), level: 3});
     }
   }
@@ -365,6 +419,7 @@ def print_pdf(page: Path, target: Path, stamp: str) -> tuple[int, float]:
         tab.emulate_media(media="print")
         tab.evaluate(FIT_EQUATIONS_JS, MIN_EQUATION_SCALE)
         entries = tab.evaluate(PREPARE_JS, [title, subtitle, lines, {}])
+        tab.evaluate(KEEP_WITH_NEXT_JS, KEEP_MAX_PX)
         pages: dict[str, int] = {}
         for _ in range(MAX_PRINTS):
             pdf = tab.pdf(**options)
