@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 from cli_runner import squeal
 
-from squeal.io import weather
+from squeal.io import bom
 from squeal.physics.railtemperature import RailTemperatureAssumption
 
 constant_rail = RailTemperatureAssumption.constant
@@ -93,18 +93,18 @@ def test_rail_rh_matches_an_independent_recomputation(tmp_path, passes, offset):
 
 def test_rail_at_air_temperature_is_the_air_rh(tmp_path, passes):
     path = varied_fixture(tmp_path)
-    air = weather.read_bom_half_hourly(path, tz="Australia/Adelaide").days
-    rail = weather.read_bom_half_hourly(path, tz="Australia/Adelaide",
+    air = bom.read_bom_half_hourly(path, tz="Australia/Adelaide").days
+    rail = bom.read_bom_half_hourly(path, tz="Australia/Adelaide",
                                         rail_temperature=constant_rail(0.0)).days
     pd.testing.assert_frame_equal(air, rail, check_exact=False, rtol=1e-12)
 
 
 def test_a_warm_rail_is_drier_and_a_cold_one_condenses(tmp_path):
     path = varied_fixture(tmp_path)
-    air = weather.read_bom_half_hourly(path, tz="Australia/Adelaide")
-    warm = weather.read_bom_half_hourly(path, tz="Australia/Adelaide",
+    air = bom.read_bom_half_hourly(path, tz="Australia/Adelaide")
+    warm = bom.read_bom_half_hourly(path, tz="Australia/Adelaide",
                                         rail_temperature=constant_rail(10.0))
-    cold = weather.read_bom_half_hourly(path, tz="Australia/Adelaide",
+    cold = bom.read_bom_half_hourly(path, tz="Australia/Adelaide",
                                         rail_temperature=constant_rail(-8.0))
     assert (warm.days["rh_percent"] < air.days["rh_percent"]).all()
     assert (cold.days["rh_percent"] > air.days["rh_percent"]).all()
@@ -121,8 +121,8 @@ def test_observations_without_temperature_are_unused_and_bad_ones_located(tmp_pa
         if k == 4:
             fields[header.index(T_COLUMN) + 1] = "W"
     path = varied_fixture(tmp_path, blank)
-    air = weather.read_bom_half_hourly(path, tz="Australia/Adelaide")
-    rail = weather.read_bom_half_hourly(path, tz="Australia/Adelaide",
+    air = bom.read_bom_half_hourly(path, tz="Australia/Adelaide")
+    rail = bom.read_bom_half_hourly(path, tz="Australia/Adelaide",
                                         rail_temperature=constant_rail(5.0))
     assert rail.n_rows_read == air.n_rows_read
     assert rail.n_rows_unused == air.n_rows_unused + 2
@@ -325,7 +325,7 @@ def test_a_flagged_dew_point_is_not_shown(tmp_path):
         if k == 13:
             fields[header.index(DEW_COLUMN) + 1] = "S"
     path = varied_fixture(tmp_path, flagged)
-    read = weather.read_bom_half_hourly(path, tz="Australia/Adelaide",
+    read = bom.read_bom_half_hourly(path, tz="Australia/Adelaide",
                                         rail_temperature=constant_rail(5.0))
     obs = read.observations
     assert obs["dew_point_c"].isna().sum() == 1  # the suspect dew point is not passed on

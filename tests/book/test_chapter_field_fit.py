@@ -14,7 +14,7 @@ from squeal import models
 from squeal.analysis import site
 from squeal.paper import paper_value
 from squeal.physics import probability
-from squeal.stats import fitting
+from squeal.stats import fitting, jackknife
 from squeal.studies import campaign_files, synthetic
 
 SMALL = {"standin_years": 1, "n_recovery": 6, "n_recovery_1y": 6, "n_sensitivity": 4,
@@ -131,9 +131,9 @@ def test_levels_are_the_fits_constant(glued):
     """The prose's interval level and the Monte Carlo error it quotes come from the code."""
     from squeal.studies import coverage
 
-    assert glued["ci_level"] == 100 * fitting.CONFIDENCE
+    assert glued["ci_level"] == 100 * jackknife.CONFIDENCE
     n = SMALL["n_recovery"]
     assert math.isclose(glued["coverage_mc_se"],
-                        100 * math.sqrt(fitting.CONFIDENCE * (1 - fitting.CONFIDENCE) / n))
+                        100 * math.sqrt(jackknife.CONFIDENCE * (1 - jackknife.CONFIDENCE) / n))
     table = coverage.results_table(coverage.load_results(), 3.0)
     assert glued["network_coverage_mc_se"] == table.xs("block", level=1)["β ± [%]"].max()

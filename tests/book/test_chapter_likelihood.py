@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from chapter_runner import run_chapter
 
-from squeal.stats import diagnostics, fitting, overdispersion, rivals
+from squeal.stats import diagnostics, fitting, humiditybins, jackknife, overdispersion, rivals
 from squeal.studies import synthetic
 
 SMALL = {"study_campaigns": 2, "coverage_campaigns": 3, "standin_days": 500}
@@ -65,7 +65,7 @@ def test_holdout_and_comparison_are_the_librarys(glued, standin):
                 else "not resolved")
     assert glued["verdict_logistic"] == expected
     # the bin count the prose quotes is the stand-in's, not a number typed from the paper
-    bins = fitting.humidity_bins(days)
+    bins = humiditybins.humidity_bins(days)
     assert glued["n_bins_used"] == int((bins["n_days"] >= 2).sum())
     assert "e" not in glued["rho_bb_text"] and "× 10" in glued["rho_bb_text"]
 
@@ -104,4 +104,4 @@ def test_friction_slope(glued):
 
 @pytest.mark.chapter
 def test_level_is_the_fits_constant(glued):
-    assert glued["ci_level"] == 100 * fitting.CONFIDENCE
+    assert glued["ci_level"] == 100 * jackknife.CONFIDENCE

@@ -120,11 +120,11 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
                         glued["beta_pooled_target"] - normal_target, rel_tol=1e-9)
     assert glued["pooled_truncation_shift"] < 0  # the truncation steepens beta, as per site
     # the levels and rules the prose states are the code's
-    assert glued["ci_level"] == 100 * fitting.CONFIDENCE == 100 * pool.confidence
+    assert glued["ci_level"] == 100 * jackknife.CONFIDENCE == 100 * pool.confidence
     assert glued["curve_radius_paper"] == paper_value("curve_radius_m")
     assert glued["block_share_rule"] == 100 * jackknife.BLOCK_VARIANCE_SHARE
     assert glued["min_blocks"] == jackknife.MIN_BLOCKS
-    assert glued["joint_level"] == math.sqrt(fitting.CONFIDENCE)
+    assert glued["joint_level"] == math.sqrt(jackknife.CONFIDENCE)
     assert glued["contamination_ar1"] == synthetic.CampaignDesign().contamination_ar1
 
 
@@ -200,7 +200,7 @@ def test_simultaneous_coverage_numbers_are_the_committed_rows(glued):
             c["n_both_miss"], c["n_site_misses"])
         assert glued[f"ex_both_miss_{m}"] > glued[f"ex_site_misses_{m}"] / 2  # "mostly"
         cov = check.sites.loc[m]
-        within = all(((cov[f"{n}_coverage"] - fitting.CONFIDENCE).abs()
+        within = all(((cov[f"{n}_coverage"] - jackknife.CONFIDENCE).abs()
                       <= 2 * cov[f"{n}_coverage_mc_se"]).all() for n in ("alpha", "beta"))
         assert glued[f"ex_each_within_{m}"] == ("all" if within else "not all")
     # the commands at the default seed 0: the bins fit misses at S01 only, as reported

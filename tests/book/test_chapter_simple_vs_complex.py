@@ -11,7 +11,7 @@ from chapter_runner import run_chapter
 
 from squeal import models
 from squeal.physics import simple_complex
-from squeal.stats import fitting
+from squeal.stats import humiditybins, jackknife
 from squeal.studies import synthetic
 
 SMALL = {"n_passes_mc": 50_000, "n_rh_levels": 6, "n_rh_points": 51, "seed": 2}
@@ -71,7 +71,7 @@ def test_what_eq16_absorbs(glued):
     assert glued["gamma_0"] == 0 < glued["gamma_1"] < glued["gamma_2"] < glued["gamma_3"]
     # the differences are resolvable by the stand-in's own bin intervals ("not small")
     days = synthetic.simulate_days(seed=0)
-    bins = fitting.humidity_bins(days)
+    bins = humiditybins.humidity_bins(days)
     bins = bins[bins["n_days"] >= 2]
     half = (bins["ci_hi"] - bins["ci_lo"]) / 2
     assert math.isclose(glued["half_width_median"], half.median(), rel_tol=1e-12)
@@ -129,4 +129,4 @@ def test_sensitivity_and_identifiability(glued):
 
 @pytest.mark.chapter
 def test_level_is_the_fits_constant(glued):
-    assert glued["ci_level"] == 100 * fitting.CONFIDENCE
+    assert glued["ci_level"] == 100 * jackknife.CONFIDENCE

@@ -18,7 +18,8 @@ from squeal.errors import InputError, SquealError
 from squeal.io import daytable
 from squeal.io.formats import PassesFormat
 from squeal.io.inputs import ReadOptions
-from squeal.io.passes import local_day_from_instant, read_passes
+from squeal.io.passes import read_passes
+from squeal.io.timestamps import local_day_from_instant
 
 ADELAIDE = "Australia/Adelaide"
 SQUEAL = Path(sys.executable).with_name("squeal")

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from squeal.errors import InputError
-from squeal.io import weather
+from squeal.io import bom, weather
 from squeal.studies import synthetic
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
@@ -42,7 +42,7 @@ def test_daily_observations_fixture_is_cp1252_with_preamble():
 
 
 def test_daily_observations_are_the_mean_of_9am_and_3pm():
-    read = weather.read_bom_daily_observations(FIXTURES / "bom_dwo_201907.csv")
+    read = bom.read_bom_daily_observations(FIXTURES / "bom_dwo_201907.csv")
     assert read.source_format == "bom-daily-observations"
     # 4 July has no 3 pm reading: no daily mean; 6 July's 101 % at 9 am is read as 100 %
     assert as_dict(read.days) == {"2019-07-01": 86.5, "2019-07-02": 79.0, "2019-07-03": 93.5,
@@ -77,12 +77,12 @@ def test_half_hourly_standard_time_only_uses_the_zone(tmp_path):
     text = "\n".join(",".join(line.split(",")[i] for i in keep) for line in lines) + "\n"
     path = tmp_path / "std_only.txt"
     path.write_text(text)
-    with_zone = weather.read_bom_half_hourly(path, tz=ADELAIDE)
+    with_zone = bom.read_bom_half_hourly(path, tz=ADELAIDE)
     assert as_dict(with_zone.days) == pytest.approx(make_fixtures.expected_aws_daily_means())
-    without = weather.read_bom_half_hourly(path, min_readings=1)
+    without = bom.read_bom_half_hourly(path, min_readings=1)
     assert len(without.days) == 3  # standard-time days: the first hour falls on 5 April
     assert without.days["n_readings"].iloc[0] == 2  # too few for a mean by default:
-    assert weather.read_bom_half_hourly(path).n_days_too_few == 1
+    assert bom.read_bom_half_hourly(path).n_days_too_few == 1
 
 
 def test_bom_rh_far_above_100_is_an_error(tmp_path):
@@ -99,8 +99,8 @@ def test_daily_observations_bad_reading_is_located(tmp_path):
     path = tmp_path / "bad.csv"
     path.write_bytes(raw)
     with pytest.raises(InputError, match="not a number") as err:
-        weather.read_bom_daily_observations(path)
-    assert err.value.line == 8 and err.value.column == weather.DWO_RH_9AM
+        bom.read_bom_daily_observations(path)
+    assert err.value.line == 8 and err.value.column == bom.DWO_RH_9AM
 
 
 def test_daily_observations_lenient_sets_bad_rows_aside(tmp_path):
@@ -109,7 +109,7 @@ def test_daily_observations_lenient_sets_bad_rows_aside(tmp_path):
     path.write_bytes(raw)
     read = weather.read_weather(path, lenient=True)
     assert "2019-07-02" not in as_dict(read.days) and "2019-07-01" in as_dict(read.days)
-    assert read.rejects[["line", "column"]].values.tolist() == [[8, weather.DWO_RH_9AM]]
+    assert read.rejects[["line", "column"]].values.tolist() == [[8, bom.DWO_RH_9AM]]
     assert "not a number: 'wet'" in read.rejects["reason"].iloc[0]
 
 

@@ -14,7 +14,7 @@ from scipy import stats
 
 from squeal import models
 from squeal.errors import SquealError
-from squeal.stats import fitting, jackknife
+from squeal.stats import fitting, humiditybins, jackknife
 from squeal.studies import recovery
 
 KAPPA = float(models.speed_ratio_kappa(37.2, 14.3))
@@ -34,23 +34,23 @@ def simulated_days(seed: int, n_days: int = 400, passes_per_day: int = 2100,
 
 
 def test_bin_edges_default_and_uneven():
-    assert fitting.humidity_bin_edges().tolist() == [float(x) for x in range(0, 101, 10)]
-    assert fitting.humidity_bin_edges(15.0).tolist() == [0, 15, 30, 45, 60, 75, 90, 100]
-    assert fitting.humidity_bin_edges(100.0).tolist() == [0.0, 100.0]
+    assert humiditybins.humidity_bin_edges().tolist() == [float(x) for x in range(0, 101, 10)]
+    assert humiditybins.humidity_bin_edges(15.0).tolist() == [0, 15, 30, 45, 60, 75, 90, 100]
+    assert humiditybins.humidity_bin_edges(100.0).tolist() == [0.0, 100.0]
 
 
 @pytest.mark.parametrize("width", [0.0, -5.0, 101.0, math.nan, math.inf])
 def test_bad_bin_width_is_a_user_error(width):
     with pytest.raises(SquealError, match="bin width"):
-        fitting.humidity_bin_edges(width)
+        humiditybins.humidity_bin_edges(width)
 
 
 def test_bin_index_puts_100_in_the_last_bin_and_edges_in_the_upper_bin():
-    edges = fitting.humidity_bin_edges(10.0)
-    idx = fitting.humidity_bin_index([0.0, 10.0, 19.999, 20.0, 90.0, 100.0], edges)
+    edges = humiditybins.humidity_bin_edges(10.0)
+    idx = humiditybins.humidity_bin_index([0.0, 10.0, 19.999, 20.0, 90.0, 100.0], edges)
     assert idx.tolist() == [0, 1, 1, 2, 9, 9]
     with pytest.raises(SquealError, match="0-100"):
-        fitting.humidity_bin_index([101.0], edges)
+        humiditybins.humidity_bin_index([101.0], edges)
 
 
 @settings(max_examples=40, deadline=None)
@@ -62,8 +62,8 @@ def test_bins_match_a_direct_recomputation(rows, width):
     days = pd.DataFrame({"n_passes": n,
                          "n_squeal": np.floor(n * np.array([r[1] for r in rows])).astype(int),
                          "rh_percent": [r[2] for r in rows]})
-    bins = fitting.humidity_bins(days, width)
-    edges = fitting.humidity_bin_edges(width)
+    bins = humiditybins.humidity_bins(days, width)
+    edges = humiditybins.humidity_bin_edges(width)
     assert len(bins) == len(edges) - 1
     assert bins["n_days"].sum() == len(days)
     for k, row in bins.iterrows():
@@ -370,9 +370,9 @@ def test_independent_days_summary_warns_that_intervals_may_be_too_narrow():
 
 def test_vectorised_month_jackknife_matches_one_least_squares_fit_per_month():
     days = dated(simulated_days(25, n_days=400, sd_mu=0.02))
-    rh, p = days["rh_percent"].to_numpy(), fitting.daily_squeal_fraction(days)
-    edges = fitting.humidity_bin_edges(10.0)
-    bin_d = fitting.humidity_bin_index(rh, edges)
+    rh, p = days["rh_percent"].to_numpy(), humiditybins.daily_squeal_fraction(days)
+    edges = humiditybins.humidity_bin_edges(10.0)
+    bin_d = humiditybins.humidity_bin_index(rh, edges)
     month = jackknife.calendar_month_index(days)
     full = fitting.fit_squeal_model(days, KAPPA)
     theta = np.array([full.alpha, full.beta])
@@ -382,7 +382,7 @@ def test_vectorised_month_jackknife_matches_one_least_squares_fit_per_month():
                                                                   -0.0022, theta))
     for g in range(int(month.max()) + 1):
         keep = month != g
-        bins = fitting.humidity_bins(days[keep])
+        bins = humiditybins.humidity_bins(days[keep])
         use = bins["n_days"] >= 2
         one = fitting.least_squares_bins(bins.loc[use, "rh_mean"].to_numpy(),
                                           bins.loc[use, "p_mean"].to_numpy(), KAPPA, 0.6,
@@ -403,7 +403,7 @@ def test_mle_of_noise_free_counts_converges_to_the_generating_values():
 def _mle_both_ways(days):
     from squeal.stats import probit
 
-    start = fitting._fit_bins(fitting.humidity_bins(days), KAPPA, 0.6, -0.0022)[0]
+    start = fitting._fit_bins(humiditybins.humidity_bins(days), KAPPA, 0.6, -0.0022)[0]
     mu = models.friction_from_humidity(days["rh_percent"].to_numpy(float), 0.6, -0.0022)
     x = np.sqrt(2.0) * np.column_stack([np.ones_like(mu), mu])
     glm = probit.glm_fit(x, days["n_passes"].to_numpy(float), days["n_squeal"].to_numpy(float),

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from squeal.io import weather
+from squeal.io import bom, weather
 from squeal.studies import synthetic_station as ss
 
 TZ = "Australia/Adelaide"
@@ -62,8 +62,8 @@ def test_layout_is_the_bom_half_hourly_one(station_file):
 
 def test_rh_is_the_magnus_rh_of_the_written_temperature_and_dew_point(station_file):
     header, data = rows(station_file)
-    i_t, i_td, i_rh = (header.index(c) for c in (weather.AWS_AIR_TEMPERATURE,
-                                                 weather.AWS_DEW_POINT, weather.AWS_RH))
+    i_t, i_td, i_rh = (header.index(c) for c in (bom.AWS_AIR_TEMPERATURE,
+                                                 bom.AWS_DEW_POINT, bom.AWS_RH))
     for r in data:
         t, td, rh = float(r[i_t]), float(r[i_td]), int(r[i_rh])
         assert td <= t
@@ -71,13 +71,13 @@ def test_rh_is_the_magnus_rh_of_the_written_temperature_and_dew_point(station_fi
 
 
 def test_daily_means_of_the_reader_are_the_targets_and_rh_peaks_at_dawn(station_file, daily):
-    read = weather.read_bom_half_hourly(station_file, tz=TZ)
+    read = bom.read_bom_half_hourly(station_file, tz=TZ)
     assert read.n_rows_read == 14 * 48 + 2 and read.n_rows_unused == 0
     assert list(read.days["date"]) == list(daily["date"])
     # the day's mean RH is the target to within the rounding of RH to whole percent
     assert np.abs(read.days["rh_percent"] - daily["rh_percent"]).max() < 0.6
     header, data = rows(station_file)
-    i_t, i_rh = header.index(weather.AWS_AIR_TEMPERATURE), header.index(weather.AWS_RH)
+    i_t, i_rh = header.index(bom.AWS_AIR_TEMPERATURE), header.index(bom.AWS_RH)
     frame = pd.DataFrame({"hour": [int(r[5]) for r in data], "day": [r[4] for r in data],
                           "t": [float(r[i_t]) for r in data], "rh": [int(r[i_rh]) for r in data]})
     dry_days = frame[frame["day"].isin(["30", "31"])]  # RH 40-45 %: never saturated

@@ -27,10 +27,10 @@ from squeal.errors import SquealError
 from squeal.io.engines.network_days import NETWORK_TOTAL_FIELDS
 from squeal.models import PAPER_MODEL
 from squeal.results import Field, Reported, Summary, Table, delegated
-from squeal.stats import fitting, pooled
+from squeal.stats import fitting, jackknife, pooled
 
 #: The level of the per-site fits' intervals, as the report's headings name it [%].
-LEVEL_PERCENT = 100 * fitting.CONFIDENCE
+LEVEL_PERCENT = 100 * jackknife.CONFIDENCE
 
 
 def fit_one_site(table, where: str, method: str = "bins", truth: dict | None = None,

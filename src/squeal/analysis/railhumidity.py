@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from squeal.io import weather
+from squeal.io import bom
 from squeal.results import Field, Reported, Summary, field_table, field_values
 
 
@@ -136,8 +136,8 @@ def rail_humidity_study(station_path, tz: str, assumption, fit) -> RailHumidityS
         A fitted model; its :meth:`~squeal.stats.fitting.SquealFit.probability` gives P at each
         day's mean RH.
     """
-    air = weather.read_bom_half_hourly(station_path, tz=tz)
-    rail = weather.read_bom_half_hourly(station_path, tz=tz, rail_temperature=assumption)
+    air = bom.read_bom_half_hourly(station_path, tz=tz)
+    rail = bom.read_bom_half_hourly(station_path, tz=tz, rail_temperature=assumption)
     days = air.days.rename(columns={"rh_percent": "air_rh_percent"}).merge(
         rail.days.rename(columns={"rh_percent": "rail_rh_percent"}), on="date", how="inner")
     days["p_air"] = np.asarray(fit.probability(days["air_rh_percent"].to_numpy()), float)

@@ -25,8 +25,9 @@ import pandas as pd
 from squeal.errors import SquealError
 from squeal.io import manifest, safeio
 from squeal.io.inputs import ReadOptions, expand_paths
-from squeal.io.passes import MAX_SPEED_KMH, check_time_zone, validated_passes
+from squeal.io.passes import MAX_SPEED_KMH, validated_passes
 from squeal.io.tables import EPOCH, empty_rejects, reason_counts, shown_path
+from squeal.io.timestamps import check_time_zone
 from squeal.io.weather import read_weather
 from squeal.results import Field, Reported, Summary, field_table, field_values
 

@@ -58,7 +58,7 @@ def read_sites(path) -> dict[str, str]:
     (:func:`squeal.io.passes.zone_problem`), stops with one line naming the file, line and column
     (:class:`squeal.errors.InputError`).
     """
-    from squeal.io import passes, tables
+    from squeal.io import tables, timestamps
 
     source = tables.open_table(Path(path), ("site", "tz"), "sites", lenient=False,
                                parquet_columns=("site", "tz"))
@@ -68,7 +68,7 @@ def read_sites(path) -> dict[str, str]:
                     for s in site]
     repeated = pd.Series(site).duplicated().to_numpy() & np.array(
         [p is None for p in site_problem], dtype=bool)
-    zone_problem = [passes.zone_problem(str(z)) if z else "time zone is missing" for z in tz]
+    zone_problem = [timestamps.zone_problem(str(z)) if z else "time zone is missing" for z in tz]
     shown = tables.text_at(tables.as_array(source.table["site"]))
     shown_tz = tables.text_at(tables.as_array(source.table["tz"]))
     tables.apply_checks(source, [

@@ -61,13 +61,9 @@ from squeal.io.tables import (
     text_at,
     trimmed_text,
 )
-from squeal.io.timestamps import (  # noqa: F401  (the names every reader imported from here)
-    ISO_NAIVE,
-    ISO_WITH_OFFSET,
+from squeal.io.timestamps import (
     check_time_zone,
-    local_day_from_instant,
     timestamp_column,
-    zone_problem,
 )
 
 REQUIRED_PASS_COLUMNS = ("timestamp", "speed_kmh", "squeal")

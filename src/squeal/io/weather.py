@@ -34,25 +34,14 @@ import pyarrow.compute as pc
 
 from squeal.errors import InputError, SquealError
 from squeal.io import manifest
-from squeal.io.bom import (  # noqa: F401  (the BoM readers' names, as every caller knew them)
-    AWS_AIR_TEMPERATURE,
-    AWS_AIR_TEMPERATURE_QUALITY,
-    AWS_DEW_POINT,
-    AWS_DEW_POINT_QUALITY,
-    AWS_QUALITY_KEPT,
-    AWS_RH,
-    AWS_RH_QUALITY,
-    BOM_RH_TOLERANCE_PERCENT,
-    DWO_RH_3PM,
-    DWO_RH_9AM,
+from squeal.io.bom import (
     is_bom_daily_observations,
     is_bom_half_hourly,
     read_bom_daily_observations,
     read_bom_half_hourly,
 )
 from squeal.io.formats import PassesFormat, WeatherFormat
-from squeal.io.humidity import (  # noqa: F401
-    RH_TOLERANCE_PERCENT,
+from squeal.io.humidity import (
     DailyHumidity,
     Readings,
     rh_checks,

@@ -63,17 +63,14 @@ from squeal.errors import SquealError
 from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, field_values
 from squeal.stats import diagnostics, identifiability, intervals, jackknife
-from squeal.stats.humiditybins import (  # noqa: F401 (re-exported: steps 1-2 of the module docstring)
-    BIN_COLUMNS,
+from squeal.stats.humiditybins import (
     daily_squeal_fraction,
     humidity_bin_edges,
     humidity_bin_index,
     humidity_bins,
 )
-from squeal.stats.jackknife import (  # noqa: F401 (re-exported)
+from squeal.stats.jackknife import (
     CONFIDENCE,
-    MIN_JACKKNIFE_MONTHS,
-    calendar_month_index,
 )
 
 METHODS = ("bins", "mle")

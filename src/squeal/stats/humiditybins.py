@@ -1,12 +1,12 @@
-"""Steps 1 and 2 of the fit of eq (16) (:mod:`squeal.stats.fitting`): each day's squeal fraction and
-its bins of relative humidity (the paper's Figure 7).
+"""Steps 1 and 2 of the fit of eq (16) (:mod:`squeal.stats.fitting`): each day's squeal fraction
+and its bins of relative humidity (the paper's Figure 7).
 
 1. **Per day** d: p_d = n_squeal_d / n_passes_d next to the day's mean relative humidity H_d [%]
    (:func:`daily_squeal_fraction`).
 2. **Bins** with edges 0, w, 2w, ..., 100 % (w = 10 % in the paper; 100 % falls in the last bin;
    a width that does not divide 100 leaves a narrower last bin): per bin its days n, their mean
    RH, the mean of p_d and its 95 % t interval (:func:`humidity_bins`). Pure functions of a
-   per-day table; :mod:`squeal.stats.fitting` re-exports them.
+   per-day table, imported from here by the fits and the studies.
 """
 
 from __future__ import annotations

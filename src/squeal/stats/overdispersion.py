@@ -32,7 +32,7 @@ from scipy import stats
 
 from squeal.cache import memo
 from squeal.errors import SquealError
-from squeal.stats import diagnostics, fitting, rivals
+from squeal.stats import diagnostics, fitting, jackknife, rivals
 
 #: The intervals compared, in table order.
 INTERVALS = ("binomial", "quasi_binomial", "beta_binomial", "jackknife")
@@ -44,7 +44,7 @@ INTERVAL_LABELS = {
 }
 
 
-def interval_table(days: pd.DataFrame, kappa: float, confidence: float = fitting.CONFIDENCE,
+def interval_table(days: pd.DataFrame, kappa: float, confidence: float = jackknife.CONFIDENCE,
                    intervals=INTERVALS, **line) -> pd.DataFrame:
     """alpha, beta and their intervals four ways (module docstring) for one per-day table
     (``intervals``: a subset of :data:`INTERVALS`, e.g. to skip the beta-binomial fit).
@@ -103,7 +103,7 @@ def interval_table(days: pd.DataFrame, kappa: float, confidence: float = fitting
 @memo.memoize
 def coverage_study(simulate_days: Callable[[int], pd.DataFrame], n_campaigns: int,
                    kappa: float, alpha_true: float, beta_true: float, seed: int = 0,
-                   confidence: float = fitting.CONFIDENCE, intervals=INTERVALS,
+                   confidence: float = jackknife.CONFIDENCE, intervals=INTERVALS,
                    **line) -> pd.DataFrame:
     """:func:`interval_table` on repeated synthetic campaigns; one row per campaign and
     interval (``seed``, ``interval``, the table's columns, ``covers_alpha``, ``covers_beta``)."""

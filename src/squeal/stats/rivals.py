@@ -51,7 +51,7 @@ from squeal import models, results
 from squeal.cache import memo
 from squeal.errors import SquealError
 from squeal.models import PAPER_MODEL, SQRT2
-from squeal.stats import diagnostics, fitting, identifiability
+from squeal.stats import diagnostics, fitting, humiditybins, identifiability
 
 #: The rivals, in the order of the table.
 RIVALS = ("complex", "complex_bins", "constant", "probit", "logistic", "curvature",
@@ -442,7 +442,7 @@ def compare_rivals(days: pd.DataFrame, kappa: float, holdout_from=None, names=RI
             raise SquealError(f"the days before {cut}: {err}") from None
         rate = diagnostics.squeal_fraction(train)
         ll_constant = diagnostics.log_likelihood(test, np.full(len(test), rate))
-    bins = fitting.humidity_bins(days, bin_width_percent)
+    bins = humiditybins.humidity_bins(days, bin_width_percent)
     use = bins["n_days"] >= 2
     rows = {}
     for name, fit in fits.items():

@@ -33,7 +33,7 @@ from scipy.special import expit, logit
 from squeal import models, results
 from squeal.cache import memo
 from squeal.errors import SquealError
-from squeal.stats import fitting, jackknife, probit
+from squeal.stats import fitting, humiditybins, jackknife, probit
 from squeal.studies import synthetic
 
 #: Day-to-day friction scatter terms of :class:`squeal.studies.synthetic.CampaignDesign`.
@@ -413,8 +413,8 @@ def closed_form_target(design: synthetic.CampaignDesign, n_days: int, method: st
         theta = _probit_limit(models.friction_from_humidity(rh, mu0, mu1), weight, probability,
                               kappa, start)
     else:
-        edges = fitting.humidity_bin_edges(bin_width_percent)
-        index = fitting.humidity_bin_index(rh, edges)
+        edges = humiditybins.humidity_bin_edges(bin_width_percent)
+        index = humiditybins.humidity_bin_index(rh, edges)
         n_bins = len(edges) - 1
         share = np.bincount(index, weight, n_bins)
         use = share * n_days >= min_expected_days

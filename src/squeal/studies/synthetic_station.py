@@ -37,7 +37,7 @@ from zoneinfo import ZoneInfo
 import numpy as np
 import pandas as pd
 
-from squeal.io import safeio, weather
+from squeal.io import bom, safeio
 from squeal.physics import psychrometrics
 from squeal.studies.synthetic import ar1_series
 
@@ -48,9 +48,9 @@ HALF_HOURLY_HEADER = (
     "Year Month Day Hour Minutes in YYYY", "MM", "DD", "HH24",
     "MI format in Local standard time",
     "Precipitation since 9am local time in mm", "Quality of precipitation since 9am local time",
-    weather.AWS_AIR_TEMPERATURE, weather.AWS_AIR_TEMPERATURE_QUALITY,
-    weather.AWS_DEW_POINT, weather.AWS_DEW_POINT_QUALITY,
-    weather.AWS_RH, weather.AWS_RH_QUALITY,
+    bom.AWS_AIR_TEMPERATURE, bom.AWS_AIR_TEMPERATURE_QUALITY,
+    bom.AWS_DEW_POINT, bom.AWS_DEW_POINT_QUALITY,
+    bom.AWS_RH, bom.AWS_RH_QUALITY,
     "Wind speed in km/h", "Wind speed quality",
     "Wind direction in degrees true", "Wind direction quality",
     "Speed of maximum windgust in last 10 minutes in  km/h",

@@ -23,7 +23,7 @@ import pyarrow.parquet as pq
 
 from squeal.errors import SquealError
 from squeal.io import network as nw
-from squeal.io import passes, tables
+from squeal.io import passes, tables, timestamps
 from squeal.io.engines.aggregates import (
     GROUP_COLUMNS,
     FileAggregate,
@@ -303,7 +303,7 @@ def aggregate_duckdb(files: Sequence[nw.PassesFile], zone_of, lenient: bool,
             continue
         column_tz, lo, hi, *sites = span
         try:
-            zones = {s: zone_of(s) or passes.check_time_zone(column_tz)
+            zones = {s: zone_of(s) or timestamps.check_time_zone(column_tz)
                      for s in (sites[0] if sites else [f.site])}
         except SquealError:  # the reader says what is wrong with the column's zone
             careful.append(f)

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from squeal.errors import InputError, SquealError
-from squeal.io import daytable, passes, tables
+from squeal.io import daytable, passes, tables, timestamps
 from squeal.io import network as nw
 from squeal.io.engines.aggregates import combine_groups, speed_moments
 from squeal.io.engines.dask_engine import aggregate_dask
@@ -191,7 +191,7 @@ def load_network_days(passes_path, weather_paths, sites_path=None, tz: str | Non
     min_readings
         Fewest sub-daily weather readings of a day for its mean (:mod:`squeal.io.humidity`).
     """
-    tz = passes.check_time_zone(tz)
+    tz = timestamps.check_time_zone(tz)
     zones = nw.read_sites(sites_path) if sites_path is not None else {}
 
     def zone_of(site: str) -> str | None:

@@ -13,7 +13,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from squeal.errors import InputError, SquealError
-from squeal.io import humidity, passes, tables
+from squeal.io import humidity, tables, timestamps
 from squeal.io import network as nw
 from squeal.io import weather as wx
 from squeal.io.engines.reader import scatter_by_site, site_checks
@@ -24,7 +24,7 @@ from squeal.io.inputs import DEFAULT_MIN_READINGS
 class NetworkWeather:
     """Daily mean RH per site, and the account of the weather rows."""
 
-    by_site: dict[str, wx.DailyHumidity]
+    by_site: dict[str, humidity.DailyHumidity]
     source_format: str
     n_rows_read: int
     n_rows_unused: int
@@ -78,7 +78,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
             for s in sorted({str(v) for v in site[site_ok]}):
                 rows = np.flatnonzero(site_ok & (site == s))
                 info: dict = {}
-                sub_day, sub_checks = passes.timestamp_column(time_arr.take(pa.array(rows)),
+                sub_day, sub_checks = timestamps.timestamp_column(time_arr.take(pa.array(rows)),
                                                               zone_of(s), instants=info)
                 day[rows] = sub_day
                 instant[rows], wall[rows], twice[rows] = (info["ns"], info["wall"],
@@ -87,7 +87,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
     except tables.ColumnError as err:
         raise InputError(path, err.message, column=err.column) from None
     good = tables.apply_checks(source, checks + time_checks + rh_checks, lenient)
-    by_site: dict[str, wx.DailyHumidity] = {}
+    by_site: dict[str, humidity.DailyHumidity] = {}
     n_unused = 0
     site_text = site.astype(str)
     for s in sorted({str(v) for v in site_text[good]}):
@@ -114,7 +114,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
             notes = (humidity.too_few_note(too_few, min_readings),) if too_few.size else ()
         unused = int((good & mine & np.isnan(rh)).sum())
         n_unused += unused
-        by_site[s] = wx.DailyHumidity(
+        by_site[s] = humidity.DailyHumidity(
             days=frame.sort_values("date").reset_index(drop=True),
             source_format="daily" if daily else "sub-daily", n_rows_read=int(mine.sum()),
             n_rows_unused=unused,
@@ -183,7 +183,7 @@ def _merged(parts: list[tuple[Path, NetworkWeather]], lenient: bool) -> NetworkW
     """Several weather tables with a ``site`` column (e.g. one per year) as one: per site, a
     date two tables give with different RH is a conflict (as for one site's files,
     :func:`squeal.io.tables.check_daily_duplicates`); identical repeats are merged."""
-    by_site: dict[str, wx.DailyHumidity] = {}
+    by_site: dict[str, humidity.DailyHumidity] = {}
     extra: list = []  # lenient: the conflicting dates, one reject per table
     for site in sorted({s for _, part in parts for s in part.by_site}):
         mine = [(p, part.by_site[site]) for p, part in parts if site in part.by_site]
@@ -201,7 +201,7 @@ def _merged(parts: list[tuple[Path, NetworkWeather]], lenient: bool) -> NetworkW
         except SquealError as err:
             raise SquealError(f"site {site}: {err}") from None
         extra += rejects[before:]
-        by_site[site] = wx.DailyHumidity(
+        by_site[site] = humidity.DailyHumidity(
             days=days.sort_values("date")[["date", "rh_percent"]].reset_index(drop=True),
             source_format=mine[0][1].source_format,
             n_rows_read=sum(d.n_rows_read for _, d in mine),

@@ -14,7 +14,7 @@ import pyarrow.parquet as pq
 
 from squeal.errors import InputError, SquealError
 from squeal.io import network as nw
-from squeal.io import passes, repeated, tables
+from squeal.io import passes, repeated, tables, timestamps
 from squeal.io.engines.aggregates import FileAggregate, empty_groups, groups_of_passes
 
 
@@ -61,8 +61,8 @@ def aggregate_file_by_site_column(path, zone_of, lenient: bool, keep_error: bool
             for s in sorted(set(site_text[site_ok].tolist())):
                 rows = np.flatnonzero(site_text == s)
                 instants: dict = {}
-                sub_day, sub_checks = passes.timestamp_column(
-                    stamps.take(pa.array(rows)), passes.check_time_zone(zone_of(s)),
+                sub_day, sub_checks = timestamps.timestamp_column(
+                    stamps.take(pa.array(rows)), timestamps.check_time_zone(zone_of(s)),
                     instants=instants)
                 day[rows] = sub_day
                 instant_ns[rows] = instants["ns"]
