@@ -39,3 +39,12 @@ def simulate_campaign(folder: Path, seed: int, years: float) -> Path:
     status, _, err = squeal("simulate", "--out", folder, "--seed", seed, "--years", years)
     assert status == 0, err
     return folder
+
+
+def error_line(result) -> str:
+    """The one ``squeal: error:`` line of a run that stopped with exit 2 (``run``'s result)."""
+    status, out, err = result
+    assert status == 2, (out, err)
+    assert len(err) == 1, err
+    assert err[0].startswith("squeal: error: ")
+    return err[0]

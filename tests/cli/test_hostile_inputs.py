@@ -14,33 +14,15 @@ import re
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from cli_runner import error_line
 
-from squeal import cli
 from squeal.io import daytable
 
 WEATHER = "date,rh_percent\n2019-02-28,40\n2019-03-01,50\n2019-03-02,60\n"
 
 
-@pytest.fixture
-def run(tmp_path, monkeypatch, capsys):
-    """``run(*args)`` -> (status, stdout, stderr lines) of ``squeal`` run in ``tmp_path``."""
-    monkeypatch.chdir(tmp_path)
-
-    def go(*args):
-        status = cli.main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        assert "Traceback" not in err
-        return status, out, err.strip().splitlines()
-
-    return go
 
 
-def error_line(result) -> str:
-    status, out, err = result
-    assert status == 2, (out, err)
-    assert len(err) == 1, err
-    assert err[0].startswith("squeal: error: ")
-    return err[0]
 
 
 def write(tmp_path, name: str, text: str, newline: str = "\n"):

@@ -19,8 +19,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from cli_runner import error_line
 
-from squeal import cli
 from squeal.errors import InputError
 
 WEATHER = "date,rh_percent\n2019-03-01,50\n2019-03-02,60\n"
@@ -28,25 +28,8 @@ PASSES = ("timestamp,speed_kmh,squeal\n2019-03-01T09:00:00+10:00,30,0\n"
           "2019-03-01T10:00:00+10:00,20,1\n2019-03-02T09:00:00+10:00,40,0\n")
 
 
-@pytest.fixture
-def run(tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-
-    def go(*args):
-        status = cli.main([os.fsdecode(a) if isinstance(a, bytes) else str(a) for a in args])
-        out, err = capsys.readouterr()
-        assert "Traceback" not in err
-        return status, out, err.strip().splitlines()
-
-    return go
 
 
-def error_line(result) -> str:
-    status, out, err = result
-    assert status == 2, (out, err)
-    assert len(err) == 1, err
-    assert err[0].startswith("squeal: error: ")
-    return err[0]
 
 
 def days_of(result) -> list[str]:
