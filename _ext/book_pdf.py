@@ -37,8 +37,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from squeal.report.pdf import CHROMIUM, CHROMIUM_ARGS, LOCAL_SCHEMES  # one printer's settings
+
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
 EXECUTED = ROOT / "_build" / "jupyter_execute"
 HTML_BOOK = ROOT / "_build" / "html"
 OUT = ROOT / "_build" / "pdf"
@@ -378,12 +379,10 @@ def print_pdf(page: Path, target: Path, stamp: str) -> tuple[int, float]:
     t0 = time.perf_counter()
     with sync_playwright() as playwright, tempfile.TemporaryDirectory() as profile:
         context = playwright.chromium.launch_persistent_context(
-            profile, executable_path=CHROMIUM, headless=True,
-            args=["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update"],
+            profile, executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS,
             viewport={"width": 1100, "height": 1400})
         context.route("**/*", lambda route, request: route.continue_()
-                      if request.url.startswith(("file:", "data:", "blob:", "about:"))
+                      if request.url.startswith(LOCAL_SCHEMES)
                       else route.abort("blockedbyclient"))
         tab = context.new_page()
         # One page holding the whole book: on a loaded machine it takes longer than
