@@ -27,3 +27,18 @@ def pytest_collection_modifyitems(config, items):
     if any(Path(str(item.fspath)).name in NEEDS_CHROMIUM for item in items):
         pytest.exit(f"{CHROMIUM} missing: run `make system` (as root) or "
                     "`sudo apt-get install -y chromium`", returncode=4)
+
+
+# pytest-xdist (``make test`` runs ``pytest -n auto --dist loadgroup``): tests are spread over
+# the workers one by one, except that all the tests of a module that use a module-scoped fixture
+# go to one worker together, so that the fixture (a chapter read, a simulated campaign, a fit)
+# is made once per run, not once per worker.
+@pytest.hookimpl(specname="pytest_collection_modifyitems", tryfirst=True)
+def pytest_collection_modifyitems_xdist_groups(session, config, items):
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        if any(d.scope == "module" for name in item.fixturenames
+               for d in info.name2fixturedefs.get(name, ())):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::")[0]))

@@ -9,6 +9,7 @@ that the check reports exactly that. ``make check-html`` runs the same check on 
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -23,6 +24,7 @@ import pytest  # noqa: E402
 from html_check import check_book  # noqa: E402
 
 from squeal import plotting  # noqa: E402
+from squeal.cache import filelock  # noqa: E402
 from squeal.paths import ROOT  # noqa: E402
 
 JB = Path(sys.executable).with_name("jupyter-book")
@@ -65,8 +67,25 @@ A straight line.
 
 @pytest.fixture(scope="session")
 def mini_book(tmp_path_factory) -> Path:
-    """Build the small book once; return its ``_build/html``."""
-    src = tmp_path_factory.mktemp("mini_book")
+    """Build the small book once per test run; return its ``_build/html``.
+
+    Under pytest-xdist the workers share it: it is built in the run's temporary folder (the one
+    above each worker's own), by the first worker that asks, under a lock; the others wait for
+    the lock and use it. A build that failed leaves no ``.built`` mark and is redone."""
+    shared = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        shared = shared.parent
+    src = shared / "mini_book"
+    with filelock.entry_lock(shared / ".mini_book.lock"):
+        if not (src / ".built").is_file():
+            shutil.rmtree(src, ignore_errors=True)
+            _build_mini_book(src)
+            (src / ".built").touch()
+    return src / "_build" / "html"
+
+
+def _build_mini_book(src: Path) -> None:
+    src.mkdir(parents=True)
     shutil.copy(ROOT / "_config.yml", src / "_config.yml")
     shutil.copy(ROOT / "references.bib", src / "references.bib")
     shutil.copytree(ROOT / "_ext", src / "_ext")
@@ -87,7 +106,6 @@ def mini_book(tmp_path_factory) -> Path:
     result = subprocess.run([str(JB), "build", str(src), "-W", "--keep-going"],
                             capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    return src / "_build" / "html"
 
 
 @pytest.fixture
