@@ -103,6 +103,9 @@ def main() -> int:
     """Console entry point: run the command, flush, run ``atexit`` handlers, ``os._exit``."""
     try:
         status = _run()
+    except KeyboardInterrupt:  # Ctrl-C before the handlers were in place: as at any other time
+        print("squeal: interrupted", file=sys.stderr)
+        status = 130
     except BaseException:  # a bug: the traceback as Python would print it, status 1
         import traceback
 

@@ -93,8 +93,13 @@ def unraisable_hook(default):
         if isinstance(unraisable.exc_value, Interrupted):  # sent again once the hook is left
             import threading
 
-            threading.Timer(0.01, os.kill, (os.getpid(), unraisable.exc_value.signum)).start()
-            return
+            while True:
+                try:
+                    threading.Timer(0.01, os.kill,
+                                    (os.getpid(), unraisable.exc_value.signum)).start()
+                    return
+                except Interrupted:  # it came back before the hook was left (a busy machine
+                    continue         # ran the timer first): sent again
         default(unraisable)
     return hook
 
