@@ -18,7 +18,7 @@ export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
 help:
 	@echo "make book   execute every chapter and write the HTML book to _build/html"
-	@echo "make test   lint, library tests, chapters (papermill), then the book checked in Chromium"
+	@echo "make test   lint, the book, every test (reading the chapters the book executed), the book in Chromium"
 	@echo "make setup  create .venv with the pinned environment (done by book/test as needed)"
 	@echo "make lint   ruff over src, tests, benchmarks and chapters"
 	@echo "make check-html  build the book and check every page in headless Chromium (offline)"
@@ -64,8 +64,12 @@ lint: setup
 	done
 	$(BIN)/ruff check _build/lint/*.ipynb
 
+# On every CPU (pytest-xdist): tests are handed out one at a time, except that the tests of a
+# module sharing a module-scoped fixture go to one worker (tests/conftest.py).
+PYTEST_WORKERS := -n auto --dist loadgroup
+
 pytest: system setup
-	$(BIN)/python -m pytest src/squeal tests
+	$(BIN)/python -m pytest $(PYTEST_WORKERS) src/squeal tests
 
 # Every page of the built book in headless Chromium (/usr/bin/chromium), served on 127.0.0.1 and
 # opened from disk, with all other hosts blocked; screenshots go to _build/screenshots/.
@@ -81,7 +85,10 @@ pdf: system book
 check-pdf: pdf
 	$(BIN)/python tests/pdf_check.py _build/pdf/book.pdf
 
-test: system lint pytest check-html check-pdf
+# The book is built first, and the chapter tests read the chapters it executed
+# (tests/chapter_runner.py) instead of executing them again: each chapter runs once.
+test: export SQUEAL_EXECUTED_CHAPTERS = $(CURDIR)/_build/jupyter_execute/chapters
+test: system lint book pytest check-html check-pdf
 
 clean:
 	rm -rf _build .pytest_cache .ruff_cache .hypothesis data/generated/memo

@@ -10,9 +10,9 @@ command lines ``make`` echoes:
 
 - ``setup``: from the start to ruff (creating ``.venv`` from ``requirements.lock``);
 - ``lint``: ruff over the code and the chapters;
-- ``pytest``: the whole test suite (library, doctests, every chapter under papermill, the small
-  test books and their browser checks);
-- ``book``: ``jupyter-book build`` of the whole book;
+- ``book``: ``jupyter-book build`` of the whole book (every chapter executed);
+- ``pytest``: the whole test suite on every CPU (library, doctests, the chapter tests on the
+  chapters the book build executed, the small test books and their browser checks);
 - ``browser check``: ``tests/html_check.py`` over every page in Chromium;
 - ``pdf``: printing the PDF and checking it.
 
@@ -38,18 +38,19 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "ci.csv"
-# The first output line of each phase, in order (the commands make echoes).
+# The first output line of each phase, in the order make runs them (the commands it echoes).
 PHASES = (
     ("setup", re.compile(r"")),
     ("lint", re.compile(r"/ruff check src tests")),
-    ("pytest", re.compile(r"/python -m pytest src/squeal tests")),
     ("book", re.compile(r"/jupyter-book build \.")),
+    ("pytest", re.compile(r"/python -m pytest .*src/squeal tests")),
     ("browser_check", re.compile(r"tests/html_check\.py _build/html")),
     ("pdf", re.compile(r"_ext/book_pdf\.py")),
 )
 PASSED = re.compile(r"^=+ (\d+) passed")  # pytest's summary line
-COLUMNS = ("started_utc", "commit", "total_s", *(f"{name}_s" for name, _ in PHASES),
-           "tests_passed", "cpus", "load_start", "load_end")
+# The columns of ci.csv (in the order of its first rows, when pytest ran before the book).
+COLUMNS = ("started_utc", "commit", "total_s", "setup_s", "lint_s", "pytest_s", "book_s",
+           "browser_check_s", "pdf_s", "tests_passed", "cpus", "load_start", "load_end")
 
 
 def git(*args: str) -> str:
@@ -62,12 +63,12 @@ def phase_seconds(stamped: list[tuple[float, str]], end: float) -> dict[str, flo
     next phase's first line (the last one to ``end``).
 
     >>> lines = [(0.0, "pip"), (40.0, ".venv/bin/ruff check src tests _ext"),
-    ...          (50.0, ".venv/bin/python -m pytest src/squeal tests"),
-    ...          (300.0, ".venv/bin/jupyter-book build . --all -W --keep-going"),
+    ...          (50.0, ".venv/bin/jupyter-book build . --all -W --keep-going"),
+    ...          (130.0, ".venv/bin/python -m pytest -n auto src/squeal tests"),
     ...          (380.0, ".venv/bin/python tests/html_check.py _build/html --screenshots x"),
     ...          (400.0, ".venv/bin/python _ext/book_pdf.py")]
     >>> phase_seconds(lines, end=430.0)
-    {'setup': 40.0, 'lint': 10.0, 'pytest': 250.0, 'book': 80.0, 'browser_check': 20.0, 'pdf': 30.0}
+    {'setup': 40.0, 'lint': 10.0, 'book': 80.0, 'pytest': 250.0, 'browser_check': 20.0, 'pdf': 30.0}
     """
     starts = {"setup": 0.0}
     for name, pattern in PHASES[1:]:

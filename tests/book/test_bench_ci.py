@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 
 import pytest
@@ -17,9 +18,9 @@ ECHOED = [(0.0, "== environment: Python 3.11.7, 2 cores\n"),
           (1.0, ".venv/bin/python -m pip install --quiet -r requirements.lock\n"),
           (61.0, ".venv/bin/ruff check src tests _ext benchmarks\n"),
           (62.0, "All checks passed!\n"),
-          (70.0, ".venv/bin/python -m pytest src/squeal tests\n"),
-          (330.0, "==== 802 passed in 259.00s ====\n"),
-          (331.0, ".venv/bin/jupyter-book build . --all -W --keep-going\n"),
+          (70.0, ".venv/bin/jupyter-book build . --all -W --keep-going\n"),
+          (179.0, ".venv/bin/python -m pytest -n auto --dist loadgroup src/squeal tests\n"),
+          (439.0, "==== 802 passed in 259.00s ====\n"),
           (440.0, ".venv/bin/python tests/html_check.py _build/html --screenshots x\n"),
           (500.0, ".venv/bin/python _ext/book_pdf.py\n"),
           (520.0, ".venv/bin/python tests/pdf_check.py _build/pdf/book.pdf\n")]
@@ -27,7 +28,7 @@ ECHOED = [(0.0, "== environment: Python 3.11.7, 2 cores\n"),
 
 def test_phases_run_from_one_echoed_command_to_the_next():
     seconds = bench_ci.phase_seconds(ECHOED, end=531.0)
-    assert seconds == {"setup": 61.0, "lint": 9.0, "pytest": 261.0, "book": 109.0,
+    assert seconds == {"setup": 61.0, "lint": 9.0, "book": 109.0, "pytest": 261.0,
                        "browser_check": 60.0, "pdf": 31.0}
     assert sum(seconds.values()) == 531.0
 
@@ -36,6 +37,13 @@ def test_the_phases_match_the_makefile_recipes():
     makefile = (ROOT / "Makefile").read_text().replace("$(BIN)", ".venv/bin")
     for name, pattern in bench_ci.PHASES[1:]:
         assert pattern.search(makefile), name
+
+
+def test_rows_keep_the_columns_of_the_results_file():
+    with open(bench_ci.RESULTS, newline="") as f:
+        header = next(csv.reader(f))
+    assert tuple(header) == bench_ci.COLUMNS
+    assert {f"{name}_s" for name, _ in bench_ci.PHASES} <= set(header)
 
 
 def test_a_missing_or_misordered_phase_is_refused():
