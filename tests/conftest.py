@@ -34,7 +34,7 @@ def pytest_collection_modifyitems(config, items):
 # go to one worker together, so that the fixture (a chapter read, a simulated campaign, a fit)
 # is made once per run, not once per worker.
 @pytest.hookimpl(specname="pytest_collection_modifyitems", tryfirst=True)
-def pytest_collection_modifyitems_xdist_groups(session, config, items):
+def pytest_collection_modifyitems_xdist_groups(items):
     for item in items:
         info = getattr(item, "_fixtureinfo", None)
         if info is None:
