@@ -1,6 +1,19 @@
 """Execute a MyST chapter as a notebook (jupytext + papermill) and read its glued values.
 
-Used by the per-chapter tests. Executed notebooks are written under ``_build/papermill/``.
+Used by the per-chapter tests. A chapter is executed once per test run, at the book's own
+parameters:
+
+- under ``make test`` the book is built first, and :data:`EXECUTED_ENV` names the folder where
+  ``jupyter-book build`` kept each executed chapter (``_build/jupyter_execute/chapters``: the
+  notebook, and its glued outputs in ``<name>.glue.json``): :func:`run_chapter` reads those, after
+  checking that their code cells are the chapter's current ones;
+- without it (a chapter's tests run on their own), :func:`run_chapter` executes the chapter
+  with papermill, once per process.
+
+A run with other parameters (the tests that a parameters cell drives the results) is always
+executed with papermill. Executed notebooks are written under ``_build/papermill/``, one file
+per chapter, parameters and test process.
+
 Every chapter a test runs is also held to the book's figure rules: legible text, one
 panel-letter style and no axis offsets (``squeal.plotting.figure_problems``), and the SYNTHETIC
 mark on exactly the panels of glued figures drawn from the synthetic stand-in
@@ -11,6 +24,9 @@ from __future__ import annotations
 
 import ast
 import base64
+import hashlib
+import json
+import os
 from pathlib import Path
 
 import jupytext
@@ -22,6 +38,11 @@ from squeal.plotting import figure_problems, png_text_record
 
 OUTPUT = BUILD / "papermill"
 SCRAPBOOK_KEY = "scrapbook"
+#: Environment variable: the folder of the chapters the book build executed (set by
+#: ``make test``, which builds the book before the tests).
+EXECUTED_ENV = "SQUEAL_EXECUTED_CHAPTERS"
+#: Chapters already executed (or read) in this process, at the book's parameters.
+_EXECUTED: dict[str, nbformat.NotebookNode] = {}
 
 #: What each glued figure of the book is drawn from, panel by panel: "synthetic" (the synthetic
 #: stand-in: simulated campaigns, days, passes, networks, rail weather), whose panels must carry
@@ -56,6 +77,22 @@ def chapter_path(name: str) -> Path:
     return CHAPTERS / f"{name}.md"
 
 
+def chapter_parameters(name: str) -> dict:
+    """The assignments of the chapter's ``parameters`` cell: the book's parameters."""
+    cell = next(c for c in jupytext.read(chapter_path(name)).cells
+                if "parameters" in c.metadata.get("tags", []))
+    values = {}
+    for node in ast.parse(cell.source).body:
+        if isinstance(node, ast.Assign):
+            value = ast.literal_eval(node.value)
+            for target in node.targets:
+                if isinstance(target, ast.Tuple):  # a, b = 1, 2
+                    values.update(zip((t.id for t in target.elts), value, strict=True))
+                else:
+                    values[target.id] = value
+    return values
+
+
 def execute_chapter(name: str, parameters: dict | None = None, timeout_s: int = 600):
     """Run ``chapters/<name>.md`` top to bottom; return the executed notebook.
 
@@ -68,9 +105,17 @@ def execute_myst(path: Path, parameters: dict | None = None, cwd: Path | None = 
                  timeout_s: int = 600, name: str | None = None):
     """Run a MyST notebook (a chapter, or the report template in the package) top to bottom
     in ``cwd`` (default: its folder), as a chapter is run; return the executed notebook (kept
-    as ``_build/papermill/<name>.ipynb``, ``name`` default the file's stem)."""
+    as ``_build/papermill/<name>.ipynb``, ``name`` default the file's stem, with a suffix for
+    other parameters than the notebook's own and for each pytest-xdist worker, so that two
+    runs at once never write the same file)."""
     path = Path(path)
     name = name or path.stem
+    if parameters:
+        key = json.dumps(parameters, sort_keys=True, default=str).encode()
+        name += "-" + hashlib.sha256(key).hexdigest()[:10]
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    if worker:
+        name += f"-{worker}"
     OUTPUT.mkdir(parents=True, exist_ok=True)
     notebook = jupytext.read(path)
     source = OUTPUT / f"{name}.input.ipynb"
@@ -85,6 +130,44 @@ def execute_myst(path: Path, parameters: dict | None = None, cwd: Path | None = 
         execution_timeout=timeout_s,
     )
     return nbformat.read(target, as_version=4)
+
+
+def book_executed_chapter(name: str, folder: Path):
+    """The chapter as the book build executed it, from ``folder`` (its ``<name>.ipynb``), with
+    the outputs it glued (kept apart by myst-nb, in ``<name>.glue.json``) appended as the
+    outputs of one last code cell, where :func:`glued_values` and :func:`figures` find them.
+
+    The build must be of the chapter as it is now: its code cells are compared with the
+    chapter's source."""
+    folder = Path(folder)
+    notebook_path = folder / f"{name}.ipynb"
+    if not notebook_path.is_file():
+        raise FileNotFoundError(f"{notebook_path}: not built ({EXECUTED_ENV}={folder}; "
+                                "build the book first: make book)")
+    notebook = nbformat.read(notebook_path, as_version=4)
+    built = [c.source for c in notebook.cells if c.cell_type == "code"]
+    current = [c.source for c in jupytext.read(chapter_path(name)).cells
+               if c.cell_type == "code"]
+    if built != current:
+        raise AssertionError(f"{notebook_path} was executed from other code cells than "
+                             f"{chapter_path(name)} has now: build the book again (make book)")
+    glue_path = folder / f"{name}.glue.json"
+    glued = json.loads(glue_path.read_text()) if glue_path.is_file() else {}
+    cell = nbformat.v4.new_code_cell(source=f"# the outputs glued ({glue_path.name})")
+    cell.outputs = [nbformat.from_dict(output) for output in glued.values()]
+    notebook.cells.append(cell)
+    return notebook
+
+
+def executed_chapter(name: str):
+    """The chapter executed at the book's parameters: read from the book build when
+    :data:`EXECUTED_ENV` is set (:func:`book_executed_chapter`), else executed with papermill;
+    once per process either way."""
+    if name not in _EXECUTED:
+        folder = os.environ.get(EXECUTED_ENV)
+        _EXECUTED[name] = (book_executed_chapter(name, Path(folder)) if folder
+                           else execute_chapter(name))
+    return _EXECUTED[name]
 
 
 def glued_values(notebook) -> dict:
@@ -108,7 +191,9 @@ def _glued(notebook, mime: str):
             meta = output.get("metadata", {}).get(SCRAPBOOK_KEY)
             if not meta:
                 continue
-            data = output.get("data", {}).get(meta.get("mime_prefix", "") + mime)
+            data = output.get("data", {})
+            # papermill keeps the glued data under the prefixed type, myst-nb under the type
+            data = data.get(meta.get("mime_prefix", "") + mime, data.get(mime))
             if data is not None:
                 yield meta["name"], data
 
@@ -126,10 +211,9 @@ def figures(notebook) -> list[bytes]:
 
 def glued_figure_records(name: str) -> dict[str, dict | None]:
     """Glue name -> text-size record (``squeal.plotting.figure_png``) of every figure glued by
-    the chapter's last execution (``_build/papermill/<name>.ipynb``)."""
-    notebook = nbformat.read(OUTPUT / f"{name}.ipynb", as_version=4)
-    return {name: png_text_record(base64.b64decode(png))
-            for name, png in _glued(notebook, "image/png")}
+    the chapter executed at the book's parameters (:func:`executed_chapter`)."""
+    return {glue_name: png_text_record(base64.b64decode(png))
+            for glue_name, png in _glued(executed_chapter(name), "image/png")}
 
 
 def synthetic_mark_problems(records: dict[str, dict | None],
@@ -162,11 +246,12 @@ def synthetic_mark_problems(records: dict[str, dict | None],
 
 
 def run_chapter(name: str, parameters: dict | None = None) -> dict:
-    """Execute the chapter, check that every figure it draws keeps the book's figure rules
-    (``squeal.plotting.figure_problems``: legible at the book's column width, panel letters,
-    no axis offsets) and that its glued figures carry the SYNTHETIC mark exactly when drawn
-    from the stand-in (:func:`synthetic_mark_problems`), and return its glued values."""
-    notebook = execute_chapter(name, parameters)
+    """The chapter executed -- at the book's parameters, :func:`executed_chapter`; with other
+    ``parameters``, by papermill -- checked that every figure it draws keeps the book's figure
+    rules (``squeal.plotting.figure_problems``: legible at the book's column width, panel
+    letters, no axis offsets) and that its glued figures carry the SYNTHETIC mark exactly when
+    drawn from the stand-in (:func:`synthetic_mark_problems`); its glued values."""
+    notebook = execute_chapter(name, parameters) if parameters else executed_chapter(name)
     problems = figure_problems(figures(notebook))
     assert not problems, f"{name}: figures breaking the figure rules:\n" + "\n".join(problems)
     records = {glue_name: png_text_record(base64.b64decode(png))

@@ -1,4 +1,4 @@
-"""The chapter "The paper at a glance", executed with papermill; its glued numbers checked."""
+"""The chapter "The paper at a glance", as the book executes it; its glued numbers checked."""
 
 from __future__ import annotations
 

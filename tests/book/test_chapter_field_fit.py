@@ -1,4 +1,4 @@
-"""The chapter "The field fit", executed with papermill at small sizes; its glued numbers are
+"""The chapter "The field fit", as the book executes it; its glued numbers are
 checked against the library run independently on the same synthetic campaign."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import tempfile
 
 import numpy as np
 import pytest
-from chapter_runner import glued_figure_records, run_chapter
+from chapter_runner import chapter_parameters, glued_figure_records, run_chapter
 
 from squeal import models
 from squeal.analysis import site
@@ -17,18 +17,18 @@ from squeal.physics import probability
 from squeal.stats import fitting, jackknife
 from squeal.studies import campaign_files, synthetic
 
-SMALL = {"standin_years": 1, "n_recovery": 6, "n_recovery_1y": 6, "n_sensitivity": 4,
-         "scatter_scales": [1, 6], "n_pseudo_days": 1500}
+BOOK = chapter_parameters("field-fit")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("field-fit", SMALL)
+    return run_chapter("field-fit")
 
 
 @pytest.fixture(scope="module")
 def standin():
-    campaign = synthetic.simulate_campaign(seed=0, years=1, progress=False)
+    campaign = synthetic.simulate_campaign(seed=BOOK["standin_seed"], years=BOOK["standin_years"],
+                                           progress=False)
     with tempfile.TemporaryDirectory() as folder:
         files = campaign_files.write_campaign(campaign, folder, progress=False)
         analysis = site.analyse_site(files["passes"], files["weather"], tz=campaign.design.tz)
@@ -39,7 +39,7 @@ def standin():
 def test_standin_numbers_are_the_library_fit_of_the_same_campaign(glued, standin):
     campaign, fits = standin
     assert glued["n_passes_read"] == len(campaign.passes)
-    assert glued["n_days"] == len(campaign.weather) == 365
+    assert glued["n_days"] == len(campaign.weather)
     assert glued["n_squeal"] == int(campaign.passes["squeal"].sum())
     assert math.isclose(glued["kappa"], models.speed_ratio_kappa(glued["mean_speed"],
                                                                  glued["sd_speed"]))
@@ -50,10 +50,10 @@ def test_standin_numbers_are_the_library_fit_of_the_same_campaign(glued, standin
         assert math.isclose(glued[f"beta_{m}_lo"], f.beta_ci[0], rel_tol=1e-9)
         assert math.isclose(glued[f"r2_pearson_{m}"], f.r2_pearson, rel_tol=1e-9)
         assert math.isclose(glued[f"r2_det_{m}"], f.r2_determination, rel_tol=1e-9)
-    assert glued["n_months"] == 12
-    # the blocks of the 365 days as the prose names them, the last with its own length
+    assert glued["n_months"] == 12 * BOOK["standin_years"]
+    # the blocks of the campaign's days as the prose names them, the last with its own length
     bins = fits["bins"].fit
-    last = 365 - (bins.n_blocks - 1) * bins.block_days
+    last = len(campaign.weather) - (bins.n_blocks - 1) * bins.block_days
     assert bins.last_block_days == last
     assert glued["blocks_phrase"] == f"{bins.n_blocks} blocks of {bins.block_days} days" + (
         f", the last of {last}" if last < bins.block_days else "")
@@ -69,7 +69,7 @@ def test_standin_numbers_are_the_library_fit_of_the_same_campaign(glued, standin
 def test_the_chapter_keeps_the_key_numbers_the_intro_quotes(glued):
     from squeal.book import standin as standin_cache
 
-    kept = standin_cache.standin_key_numbers(seed=0, years=SMALL["standin_years"])
+    kept = standin_cache.standin_key_numbers(seed=BOOK["standin_seed"], years=BOOK["standin_years"])
     assert kept == {"passes_per_day": glued["passes_per_day"],
                     "mean_speed_kmh": glued["mean_speed"], "sd_speed_kmh": glued["sd_speed"],
                     "r2_bins": glued["r2_pearson_bins"]}
@@ -86,7 +86,7 @@ def test_paper_values_and_truncation_bias(glued):
         assert glued[glued_name] == paper_value(name)
     assert (glued["alpha_truth"], glued["beta_truth"]) == (1.19, -1.2)  # generated with them
     assert math.isclose(glued["mu_dry"], 0.6) and math.isclose(glued["mu_wet"], 0.38)
-    assert glued["n_bins"] == 10 and glued["standin_years"] == 1.0
+    assert glued["n_bins"] == 10 and glued["standin_years"] == BOOK["standin_years"]
     assert math.isclose(glued["negative_speed_percent"],
                         100 * probability.negative_speed_fraction(37.2, 14.3))
     sd = glued["scatter_sd"]
@@ -100,7 +100,7 @@ def test_paper_values_and_truncation_bias(glued):
 
 @pytest.mark.chapter
 def test_recovery_and_r2_summaries_are_sane(glued):
-    assert glued["n_recovery"] == 6
+    assert glued["n_recovery"] == BOOK["n_recovery"]
     for m in fitting.METHODS:
         for name in ("alpha", "beta"):
             for kind in ("cov_true", "cov_lim", "cov_lim_days"):
@@ -109,7 +109,7 @@ def test_recovery_and_r2_summaries_are_sane(glued):
         assert glued[f"widening_{m}"] > 0.0
     for n in ("3y", "1y"):
         assert 0.0 < glued[f"r2_median_{n}"] <= 1.0
-        assert 0 <= glued[f"r2_below_paper_{n}"] <= 6
+        assert 0 <= glued[f"r2_below_paper_{n}"] <= BOOK["n_recovery"]
     assert glued["r2_comparison"] in ("far higher than", "close to", "lower than")
     assert glued["simple_margin"] > 0.0  # eq (9) needs S_crit > c for the rising trend
     assert np.isfinite(glued["simple_r2"])
@@ -132,7 +132,7 @@ def test_levels_are_the_fits_constant(glued):
     from squeal.studies import coverage
 
     assert glued["ci_level"] == 100 * jackknife.CONFIDENCE
-    n = SMALL["n_recovery"]
+    n = BOOK["n_recovery"]
     assert math.isclose(glued["coverage_mc_se"],
                         100 * math.sqrt(jackknife.CONFIDENCE * (1 - jackknife.CONFIDENCE) / n))
     table = coverage.results_table(coverage.load_results(), 3.0)

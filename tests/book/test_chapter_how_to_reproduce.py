@@ -1,4 +1,4 @@
-"""The chapter "How to reproduce this book", executed with papermill; its glued numbers checked."""
+"""The chapter "How to reproduce this book", as the book executes it; its glued numbers checked."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The introduction, executed with papermill: the paper's numbers it quotes are the table's, and
+"""The introduction, as the book executes it: the paper's numbers it quotes are the table's, and
 its three findings are computed on the page (the probit in humidity, the eq (16) family, the
 sign of dX/dV), not typed."""
 
@@ -8,7 +8,7 @@ import math
 import re
 
 import pytest
-from chapter_runner import chapter_path, run_chapter
+from chapter_runner import chapter_parameters, chapter_path, run_chapter
 
 from squeal import __version__, models
 from squeal.book.buildinfo import git_commit
@@ -17,12 +17,12 @@ from squeal.physics import contact, dynamics
 from squeal.stats import rivals
 from squeal.studies import synthetic
 
-SMALL = {"standin_days": 400}
+BOOK = chapter_parameters("intro")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("intro", SMALL)
+    return run_chapter("intro")
 
 
 @pytest.mark.chapter
@@ -41,7 +41,7 @@ def test_intro_quotes_the_published_table(glued):
 @pytest.mark.chapter
 def test_the_three_findings_are_computed(glued):
     # (1) the complex model and a probit in H have the same likelihood on the same counts
-    days = synthetic.simulate_days(seed=0, n_days=SMALL["standin_days"])
+    days = synthetic.simulate_days(seed=0, n_days=BOOK["standin_days"])
     kappa = synthetic.truth_parameters()["kappa"]
     difference = abs(rivals.fit_complex(days, kappa).log_likelihood(days)
                      - rivals.fit_trend_in_h(days, "probit").log_likelihood(days))

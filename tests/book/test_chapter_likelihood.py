@@ -1,4 +1,4 @@
-"""The chapter "Likelihood, holdout and rival models", executed with papermill at small sizes;
+"""The chapter "Likelihood, holdout and rival models", as the book executes it;
 its glued numbers are checked against the library run independently on the same synthetic
 campaigns."""
 
@@ -8,22 +8,22 @@ import math
 
 import numpy as np
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal.stats import diagnostics, fitting, humiditybins, jackknife, overdispersion, rivals
 from squeal.studies import synthetic
 
-SMALL = {"study_campaigns": 2, "coverage_campaigns": 3, "standin_days": 500}
+BOOK = chapter_parameters("likelihood")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("likelihood", SMALL)
+    return run_chapter("likelihood")
 
 
 @pytest.fixture(scope="module")
 def standin():
-    days = synthetic.simulate_days(seed=0, n_days=SMALL["standin_days"])
+    days = synthetic.simulate_days(seed=0, n_days=BOOK["standin_days"])
     kappa = synthetic.truth_parameters()["kappa"]
     return days, kappa
 
@@ -72,7 +72,7 @@ def test_holdout_and_comparison_are_the_librarys(glued, standin):
 
 @pytest.mark.chapter
 def test_study_shares_add_up(glued):
-    assert glued["study_campaigns"] == SMALL["study_campaigns"]
+    assert glued["study_campaigns"] == BOOK["study_campaigns"]
     for key in ("standin", "calm"):
         total = sum(glued[f"win_{key}_aic_{m}"] for m in
                     ("complex", "constant", "logistic", "curvature", "beta_binomial"))

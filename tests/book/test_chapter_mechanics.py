@@ -1,29 +1,29 @@
-"""The chapter "The mechanics of squeal", executed with papermill; its glued numbers checked
+"""The chapter "The mechanics of squeal", as the book executes it; its glued numbers checked
 against the library."""
 
 from __future__ import annotations
 
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal import models
 from squeal.physics import contact, dynamics
 
 # Smaller grids and scans than the book uses, and a different humidity, so the test also shows
 # that the parameters cell drives the results.
-OVERRIDES = {"n_map": 41, "n_scan": 4, "rh_percent": 20.0, "angle_of_attack_mrad": 16.0}
+BOOK = chapter_parameters("mechanics")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("mechanics", OVERRIDES)
+    return run_chapter("mechanics")
 
 
 @pytest.fixture(scope="module")
 def library():
     mode = dynamics.WheelMode.from_frequency(1000.0, 1e-3, 50.0, 1.0)
-    mu = float(models.friction_from_humidity(OVERRIDES["rh_percent"]))
-    point = dynamics.OperatingPoint(100e3, 1e-3 * OVERRIDES["angle_of_attack_mrad"],
+    mu = float(models.friction_from_humidity(BOOK["rh_percent"]))
+    point = dynamics.OperatingPoint(100e3, 1e-3 * BOOK["angle_of_attack_mrad"],
                                     37.2 / 3.6, mu)
     return mode, point
 
@@ -46,7 +46,7 @@ def test_linear_theory_numbers(glued, library):
     assert glued["boundary_aoa_mrad"] == pytest.approx(1e3 * boundary_aoa, rel=1e-9)
     # deep in full sliding a larger angle of attack weakens the instability (the prose says so)
     assert 0 < glued["growth_scan_last"] < glued["growth_scan_peak"]
-    assert glued["n_scan"] == OVERRIDES["n_scan"]
+    assert glued["n_scan"] == BOOK["n_scan"]
 
 
 @pytest.mark.chapter

@@ -1,6 +1,6 @@
-"""The chapter "A network of curves: per-site fits, coverage and the pooled β", executed with
-papermill at a small size; its glued numbers are checked against the library run independently
-on the same synthetic network and against the committed coverage studies."""
+"""The chapter "A network of curves: per-site fits, coverage and the pooled β", as the book
+executes it; its glued numbers are checked against the library run independently on the same
+synthetic network and against the committed coverage studies."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal import models
 from squeal.paper import paper_value
@@ -16,23 +16,25 @@ from squeal.stats import fitting, intervals, jackknife, pooled
 from squeal.studies import coverage, recovery, synthetic
 from squeal.studies import network as synthetic_network
 
-SMALL = {"n_sites": 3, "fit_years": 1, "persistence_campaigns": 2}
+BOOK = chapter_parameters("network-statistics")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("network-statistics", SMALL)
+    return run_chapter("network-statistics")
 
 
 @pytest.mark.chapter
 def test_fits_are_the_library_fits_of_the_same_network(glued):
-    sim = synthetic_network.simulate_network_days(n_sites=3, seed=0, years=1)
+    sim = synthetic_network.simulate_network_days(
+        n_sites=BOOK["n_sites"], seed=BOOK["network_seed"], years=BOOK["fit_years"])
     kappa = {s: v["truth"]["kappa"] for s, v in sim.items()}
     fits = {s: fitting.fit_squeal_model(v["days"], kappa[s], method="mle")
             for s, v in sim.items()}
     inside = sum(f.beta_ci[0] < sim[s]["truth"]["beta"] < f.beta_ci[1] for s, f in fits.items())
     assert glued["beta_inside"] == inside
-    designs = {s: d for s, _, d in synthetic_network.network_sites(3, 0)}
+    designs = {s: d for s, _, d in synthetic_network.network_sites(BOOK["n_sites"],
+                                                                    BOOK["network_seed"])}
     targets = {s: recovery.closed_form_target(designs[s], len(v["days"]), "mle")
                for s, v in sim.items()}
     n_days_of = {s: len(v["days"]) for s, v in sim.items()}
@@ -55,7 +57,7 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert math.isclose(glued["beta_pooled_width"], pool.beta_ci_width, rel_tol=1e-9)
     assert math.isclose(glued["width_ratio"], np.median(widths) / pool.beta_ci_width,
                         rel_tol=1e-9)
-    assert pool.n_months == glued["pooled_n_months"] == 12
+    assert pool.n_months == glued["pooled_n_months"] == 12 * BOOK["fit_years"]
     assert (pool.interval, pool.n_blocks, pool.block_days) == (
         "block", glued["pooled_n_blocks"], glued["pooled_block_days"])
     assert glued["pooled_blocks_phrase"] == jackknife.blocks_phrase(
@@ -74,7 +76,8 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert glued["cov_pooled_days"] < glued["cov_pooled_month"] < glued["cov_pooled_block"]
     assert -1 <= glued["corr_median"] <= 1
     common = synthetic_network.simulate_network_days(
-        n_sites=3, seed=0, years=1, network=synthetic_network.NetworkDesign(beta_rel_halfwidth=0.0))
+        n_sites=BOOK["n_sites"], seed=BOOK["network_seed"], years=BOOK["fit_years"],
+        network=synthetic_network.NetworkDesign(beta_rel_halfwidth=0.0))
     assert {v["truth"]["beta"] for v in common.values()} == {glued["beta_common_truth"]}
     pool_common = pooled.fit_pooled({s: v["days"] for s, v in common.items()}, kappa)
     assert math.isclose(glued["beta_common"], pool_common.beta, rel_tol=1e-9)
@@ -82,7 +85,8 @@ def test_fits_are_the_library_fits_of_the_same_network(glued):
     assert glued["common_contains_truth"] == ("contains" if inside else "does not contain")
     n_days = {s: len(v["days"]) for s, v in common.items()}
     common_designs = {s: d for s, _, d in synthetic_network.network_sites(
-        3, 0, synthetic_network.NetworkDesign(beta_rel_halfwidth=0.0))}
+        BOOK["n_sites"], BOOK["network_seed"],
+        synthetic_network.NetworkDesign(beta_rel_halfwidth=0.0))}
     target, _ = recovery.pooled_closed_form_target(common_designs, n_days, kappa)
     assert math.isclose(glued["beta_common_target"], target, rel_tol=1e-9)
     inside = pool_common.beta_ci[0] < target < pool_common.beta_ci[1]

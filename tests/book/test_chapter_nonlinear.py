@@ -1,4 +1,4 @@
-"""The chapter "The nonlinear wheel mode", executed with papermill; its glued numbers checked
+"""The chapter "The nonlinear wheel mode", as the book executes it; its glued numbers checked
 against the library."""
 
 from __future__ import annotations
@@ -6,26 +6,26 @@ from __future__ import annotations
 import math
 
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal import models
 from squeal.physics import dynamics, nonlinear
 
 # A smaller scan than the book uses, and a different humidity, so the test also shows
 # that the parameters cell drives the results.
-OVERRIDES = {"n_scan": 4, "rh_percent": 20.0, "angle_of_attack_mrad": 16.0}
+BOOK = chapter_parameters("nonlinear")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("nonlinear", OVERRIDES)
+    return run_chapter("nonlinear")
 
 
 @pytest.fixture(scope="module")
 def library():
     mode = dynamics.WheelMode.from_frequency(1000.0, 1e-3, 50.0, 1.0)
-    mu = float(models.friction_from_humidity(OVERRIDES["rh_percent"]))
-    point = dynamics.OperatingPoint(100e3, 1e-3 * OVERRIDES["angle_of_attack_mrad"],
+    mu = float(models.friction_from_humidity(BOOK["rh_percent"]))
+    point = dynamics.OperatingPoint(100e3, 1e-3 * BOOK["angle_of_attack_mrad"],
                                     37.2 / 3.6, mu)
     return mode, point
 
@@ -40,7 +40,7 @@ def test_simulation_agrees_with_linear_theory(glued):
     assert glued["boundary_mu_sim"] == pytest.approx(glued["boundary_mu"], rel=0.02)
     assert glued["boundary_aoa_sim_mrad"] == pytest.approx(glued["boundary_aoa_mrad"], rel=0.02)
     assert glued["scan_max_err_percent"] < 5.0
-    assert glued["n_scan"] == OVERRIDES["n_scan"]
+    assert glued["n_scan"] == BOOK["n_scan"]
 
 
 @pytest.mark.chapter

@@ -1,4 +1,4 @@
-"""The chapter "The probabilistic criterion", executed with papermill; its glued numbers checked
+"""The chapter "The probabilistic criterion", as the book executes it; its glued numbers checked
 against the library."""
 
 from __future__ import annotations
@@ -7,19 +7,19 @@ import math
 
 import numpy as np
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 from scipy import stats
 
 from squeal import models
 from squeal.physics import contact, probability
 from squeal.studies import synthetic
 
-SMALL = {"n_passes_mc": 60_000, "n_rh_levels": 6, "n_x_samples": 20_000, "seed": 1}
+BOOK = chapter_parameters("probabilistic-criterion")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("probabilistic-criterion", SMALL)
+    return run_chapter("probabilistic-criterion")
 
 
 @pytest.mark.chapter
@@ -34,7 +34,7 @@ def test_counts_per_day(glued):
     assert glued["count_dry_high"] < glued["count_humid_low"]
     assert glued["ends_separate"] == "do not overlap"  # as the prose, glued, says
     # ... but the stand-in's days span less: ranges at its driest/wettest and 5/95 % days
-    rh = synthetic.simulate_days(seed=0)["rh_percent"]
+    rh = synthetic.simulate_days(seed=BOOK["standin_seed"])["rh_percent"]
     assert (glued["rh_days_min"], glued["rh_days_max"]) == (rh.min(), rh.max())
     assert glued["rh_days_min"] > 30
     p = models.squeal_probability_vs_humidity([glued["rh_days_p05"], glued["rh_days_p95"]])
@@ -62,14 +62,14 @@ def test_figure_4_areas_are_the_published_curve(glued):
 
 @pytest.mark.chapter
 def test_monte_carlo_within_three_standard_errors(glued):
-    assert glued["n_rh_levels"] == SMALL["n_rh_levels"] >= 5
-    assert glued["n_passes_mc"] == SMALL["n_passes_mc"]
+    assert glued["n_rh_levels"] == BOOK["n_rh_levels"] >= 5
+    assert glued["n_passes_mc"] == BOOK["n_passes_mc"]
     assert glued["mc_all_within_3se"] == "True"
-    assert glued["mc_n_within_3se"] == SMALL["n_rh_levels"]
+    assert glued["mc_n_within_3se"] == BOOK["n_rh_levels"]
     assert 0 <= glued["mc_max_abs_z"] < 3
     assert glued["mc_max_published_diff"] < 1e-12
-    table = probability.monte_carlo_check_complex(np.linspace(0, 100, SMALL["n_rh_levels"]),
-                                                  SMALL["n_passes_mc"], seed=SMALL["seed"])
+    table = probability.monte_carlo_check_complex(np.linspace(0, 100, BOOK["n_rh_levels"]),
+                                                  BOOK["n_passes_mc"], seed=BOOK["seed"])
     assert math.isclose(glued["mc_max_abs_z"], table["z"].abs().max(), rel_tol=1e-12)
 
 
@@ -102,7 +102,7 @@ def test_normality_of_x(glued):
     # speed has density at V = 0, so E|X| diverges: no moments. The sample's standard deviation
     # wanders from draw to draw far more than its median does.
     assert glued["share_partial_slip_percent"] > 0
-    assert glued["n_redraws"] == 4 and glued["n_x_samples"] == SMALL["n_x_samples"]
+    assert glued["n_redraws"] == 4 and glued["n_x_samples"] == BOOK["n_x_samples"]
     assert glued["x_all_sd_min"] <= glued["x_all_sd_max"]
     assert glued["x_all_sd_ratio"] - 1 > 10 * glued["x_all_median_spread_percent"] / 100
     assert not any(name.startswith(("x_all_skewness", "x_all_mean", "normal_ratio_all"))

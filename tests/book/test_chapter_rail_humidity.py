@@ -1,4 +1,4 @@
-"""The chapter "Humidity at the rail", executed with papermill; its glued numbers are the
+"""The chapter "Humidity at the rail", as the book executes it; its glued numbers are the
 library's rail-humidity study of the same synthetic station."""
 
 from __future__ import annotations
@@ -6,34 +6,35 @@ from __future__ import annotations
 import math
 
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal.analysis import railhumidity
 from squeal.physics import railtemperature
 from squeal.stats import fitting
 from squeal.studies import synthetic, synthetic_station
 
-SMALL = {"campaign_years": 0.1, "standin_days": 500}
+BOOK = chapter_parameters("rail-humidity")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("rail-humidity", SMALL)
+    return run_chapter("rail-humidity")
 
 
 @pytest.mark.chapter
 def test_rail_humidity_on_the_synthetic_station_is_the_librarys(glued, tmp_path):
-    days = synthetic.simulate_days(seed=0, n_days=SMALL["standin_days"])
+    days = synthetic.simulate_days(seed=0, n_days=BOOK["standin_days"])
     kappa = synthetic.truth_parameters()["kappa"]
     station = synthetic_station.write_half_hourly_file(
-        tmp_path / "station.txt", days[["date", "rh_percent"]].iloc[:365], "Australia/Adelaide",
-        seed=0)
+        tmp_path / "station.txt", days[["date", "rh_percent"]].iloc[:BOOK["station_days"]],
+        "Australia/Adelaide", seed=BOOK["station_seed"])
     study = railhumidity.rail_humidity_study(
         station, "Australia/Adelaide", railtemperature.RailTemperatureAssumption(15.0, 2.0),
         fitting.fit_squeal_model(days, kappa, method="mle"))
     for key, value in study.as_dict().items():
         assert math.isclose(glued[f"rail_{key}"], value, rel_tol=1e-9), key
-    assert glued["station_days"] == 365 and glued["rail_n_observations"] == 365 * 48
+    n_days = BOOK["station_days"]
+    assert glued["station_days"] == n_days and glued["rail_n_observations"] == n_days * 48
     assert glued["station_rh_consistency"] <= 0.5 + 1e-9  # RH written to whole percent
     # a sun-warmed rail is drier by day, a radiatively cooled one wetter at night
     assert glued["rail_mean_day_difference"] < 0 < glued["rail_mean_night_difference"]

@@ -1,4 +1,4 @@
-"""The chapter "Reproduction report", executed with papermill on a short stand-in campaign;
+"""The chapter "Reproduction report", as the book executes it;
 its glued numbers are checked against the library and the paper's table."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import tempfile
 
 import numpy as np
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal import models
 from squeal.analysis import site
@@ -17,10 +17,12 @@ from squeal.physics import simple_complex
 from squeal.stats import fitting, jackknife, significance
 from squeal.studies import campaign_files, synthetic
 
+BOOK = chapter_parameters("reproduction")
+
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("reproduction", {"standin_years": 1, "standin_seed": 2})
+    return run_chapter("reproduction")
 
 
 @pytest.mark.chapter
@@ -40,7 +42,8 @@ def test_paper_numbers_are_the_published_table(glued):
 
 @pytest.mark.chapter
 def test_standin_numbers_are_the_library_fit(glued):
-    campaign = synthetic.simulate_campaign(seed=2, years=1, progress=False)
+    campaign = synthetic.simulate_campaign(seed=BOOK["standin_seed"], years=BOOK["standin_years"],
+                                           progress=False)
     with tempfile.TemporaryDirectory() as folder:
         files = campaign_files.write_campaign(campaign, folder, progress=False)
         analysis = site.analyse_site(files["passes"], files["weather"], tz=campaign.design.tz)

@@ -1,4 +1,4 @@
-"""The chapter "Simple versus complex model", executed with papermill; its glued numbers checked
+"""The chapter "Simple versus complex model", as the book executes it; its glued numbers checked
 against the library and against the at-a-glance chapter."""
 
 from __future__ import annotations
@@ -7,19 +7,19 @@ import math
 
 import numpy as np
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal import models
 from squeal.physics import simple_complex
 from squeal.stats import humiditybins, jackknife
 from squeal.studies import synthetic
 
-SMALL = {"n_passes_mc": 50_000, "n_rh_levels": 6, "n_rh_points": 51, "seed": 2}
+BOOK = chapter_parameters("simple-vs-complex")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("simple-vs-complex", SMALL)
+    return run_chapter("simple-vs-complex")
 
 
 @pytest.mark.chapter
@@ -38,7 +38,7 @@ def test_simplified_model_needs_s_crit_above_c(glued):
     assert "p_cap" not in glued and "simple_margin" not in glued
     # fitted to the published curve, the margin (S_crit - c)/(p^2 sigma_X) is positive, with
     # kappa_X fitted too (it is not eq (15)'s speed ratio)
-    rh = np.linspace(0, 100, SMALL["n_rh_points"])
+    rh = np.linspace(0, 100, BOOK["n_rh_points"])
     fit = simple_complex.fit_simple_model(rh, models.squeal_probability_vs_humidity(rh),
                                        kappa_x=None)
     assert math.isclose(glued["simple_margin_free"], fit.margin, rel_tol=1e-9)
@@ -70,7 +70,7 @@ def test_what_eq16_absorbs(glued):
     assert 0 < glued["rh_peak_last_percent"] < 100
     assert glued["gamma_0"] == 0 < glued["gamma_1"] < glued["gamma_2"] < glued["gamma_3"]
     # the differences are resolvable by the stand-in's own bin intervals ("not small")
-    days = synthetic.simulate_days(seed=0)
+    days = synthetic.simulate_days(seed=BOOK["standin_seed"])
     bins = humiditybins.humidity_bins(days)
     bins = bins[bins["n_days"] >= 2]
     half = (bins["ci_hi"] - bins["ci_lo"]) / 2
@@ -102,12 +102,12 @@ def test_what_eq16_absorbs(glued):
 
 @pytest.mark.chapter
 def test_monte_carlo_of_the_physical_model(glued):
-    assert glued["n_rh_levels"] == SMALL["n_rh_levels"] >= 5
+    assert glued["n_rh_levels"] == BOOK["n_rh_levels"] >= 5
     assert glued["mc_all_within_3se"] == "True"
-    assert glued["mc_n_within_3se"] == SMALL["n_rh_levels"]
+    assert glued["mc_n_within_3se"] == BOOK["n_rh_levels"]
     assert glued["mc_max_abs_z"] < 3
     table = simple_complex.monte_carlo_check_sensitivities(
-        np.linspace(0, 100, SMALL["n_rh_levels"]), SMALL["n_passes_mc"], seed=SMALL["seed"],
+        np.linspace(0, 100, BOOK["n_rh_levels"]), BOOK["n_passes_mc"], seed=BOOK["seed"],
         **simple_complex.complex_model_from_eq16(glued["gamma_mc"]))
     assert math.isclose(glued["mc_max_abs_z"], table["z"].abs().max(), rel_tol=1e-12)
     assert glued["mc_max_diff_published"] > 0.001  # the c/(mu p^2) curvature shows

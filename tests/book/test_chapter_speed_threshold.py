@@ -1,22 +1,22 @@
-"""The chapter "The speed threshold, pass by pass", executed with papermill on a short synthetic
-campaign; the threshold holds by construction, and the numbers are the library's."""
+"""The chapter "The speed threshold, pass by pass", as the book executes it; the threshold holds
+by construction, and the numbers are the library's."""
 
 from __future__ import annotations
 
 import math
 
 import pytest
-from chapter_runner import glued_figure_records, run_chapter
+from chapter_runner import chapter_parameters, glued_figure_records, run_chapter
 
 from squeal.stats import fitting, speedthreshold
 from squeal.studies import synthetic
 
-SMALL = {"speed_years": 0.1, "standin_days": 500}
+BOOK = chapter_parameters("speed-threshold")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("speed-threshold", SMALL)
+    return run_chapter("speed-threshold")
 
 
 @pytest.mark.chapter
@@ -30,9 +30,9 @@ def test_speed_threshold_holds_by_construction(glued):
 
 @pytest.mark.chapter
 def test_numbers_are_the_librarys(glued):
-    days = synthetic.simulate_days(seed=0, n_days=SMALL["standin_days"])
+    days = synthetic.simulate_days(seed=0, n_days=BOOK["standin_days"])
     fit = fitting.fit_squeal_model(days, synthetic.truth_parameters()["kappa"], method="mle")
-    campaign = synthetic.simulate_campaign(seed=0, years=SMALL["speed_years"], progress=False)
+    campaign = synthetic.simulate_campaign(seed=0, years=BOOK["speed_years"], progress=False)
     check, _, _ = speedthreshold.check_synthetic_campaign(campaign, fit.alpha, fit.beta)
     assert glued["speed_passes"] == check.n_passes
     assert math.isclose(glued["threshold_slope"], check.threshold_slope_kmh_per_rh, rel_tol=1e-9)

@@ -1,4 +1,4 @@
-"""The note on the synthetic stand-in, executed with papermill: the numbers it quotes are the
+"""The note on the synthetic stand-in, as the book executes it: the numbers it quotes are the
 generator's own design, which takes the paper's values where the paper gives them."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The chapter "Using squeal on your own data", executed with papermill at a small size: the
+"""The chapter "Using squeal on your own data", as the book executes it: the
 engines' numbers follow from the same synthetic network, the scaling numbers are the committed
 benchmark's and the printed commands make the chapter's network."""
 
@@ -8,23 +8,25 @@ import math
 
 import pandas as pd
 import pytest
-from chapter_runner import run_chapter
+from chapter_runner import chapter_parameters, run_chapter
 
 from squeal import paths
 from squeal.io import network
 from squeal.studies import network as synthetic_network
 
-SMALL = {"n_sites": 3, "pipeline_days": 3, "fit_years": 1}
+BOOK = chapter_parameters("user-guide")
 
 
 @pytest.fixture(scope="module")
 def glued():
-    return run_chapter("user-guide", SMALL)
+    return run_chapter("user-guide")
 
 
 @pytest.mark.chapter
 def test_pipeline_numbers_follow_from_the_synthetic_network(glued, tmp_path):
-    files = synthetic_network.simulate_network(tmp_path / "N", n_sites=3, seed=0, n_days=3)
+    files = synthetic_network.simulate_network(tmp_path / "N", n_sites=BOOK["n_sites"],
+                                               seed=BOOK["network_seed"],
+                                               n_days=BOOK["pipeline_days"])
     truth = network.read_truth(files["truth"])
     assert glued["pipeline_passes"] == truth["n_passes"]
     assert glued["pipeline_files"] == len(network.find_passes_files(files["passes"]))
@@ -32,7 +34,7 @@ def test_pipeline_numbers_follow_from_the_synthetic_network(glued, tmp_path):
     assert glued["engines_speed_rel"] < 1e-9
     assert glued["engines_speed_rel_text"].startswith(("below 10⁻", "exactly 0"))
     assert glued["accounting_holds"] == "holds"
-    assert glued["pipeline_site_days"] == 3 * 3
+    assert glued["pipeline_site_days"] == BOOK["n_sites"] * BOOK["pipeline_days"]
 
 
 @pytest.mark.chapter
@@ -71,8 +73,8 @@ def test_command_line_follows_the_parameters(glued):
     """The commands the chapter prints make its network: its sites, seed and years, and its
     per-site method."""
     simulate, fit = glued["cli_commands"].splitlines()
-    assert simulate.split() == ["squeal", "simulate", "--sites", str(SMALL["n_sites"]),
-                                "--seed", "0", "--years", str(SMALL["fit_years"]), "--out", "N"]
+    assert simulate.split() == ["squeal", "simulate", "--sites", str(BOOK["n_sites"]),
+                                "--seed", "0", "--years", str(BOOK["fit_years"]), "--out", "N"]
     assert fit.split()[-4:] == ["site", "--method", "mle", "--json"]
 
 
