@@ -44,7 +44,6 @@ FIGURE_SOURCES = {
     # Part II
     "fig_rivals": "synthetic", "fig_calibration": "synthetic",
     "fig_time_histories": "other", "fig_growth_check": "other", "fig_finite_kicks": "other",
-    "fig_limit_cycle": "other",
     "fig_speed_threshold": "synthetic", "fig_rail_rh": "synthetic",
     "fig_network_forest": "synthetic", "fig_network_simultaneous": "synthetic",
     # Part III

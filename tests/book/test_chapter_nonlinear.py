@@ -85,7 +85,7 @@ def test_finite_kicks_supercritical_at_saturation_subcritical_at_low_friction(gl
 
 @pytest.mark.chapter
 def test_figures_are_glued(glued):
-    for name in ("fig_time_histories", "fig_growth_check", "fig_limit_cycle", "fig_finite_kicks"):
+    for name in ("fig_time_histories", "fig_growth_check", "fig_finite_kicks"):
         assert "Figure" in glued[name], name
     # no E-notation in the prose: the tiny numbers are glued as powers of ten
     for name in ("simulation_rtol_text", "small_kick_text", "boundary_mu_err_text",
