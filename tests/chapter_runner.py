@@ -2,15 +2,18 @@
 
 Used by the per-chapter tests. Executed notebooks are written under ``_build/papermill/``.
 Every chapter a test runs is also held to the book's figure rules: legible text, one
-panel-letter style and no axis offsets (``squeal.plotting.figure_problems``), and the SYNTHETIC
+panel-letter style and no axis offsets (``squeal.plotting.figure_problems``), the SYNTHETIC
 mark on exactly the panels of glued figures drawn from the synthetic stand-in
-(:data:`FIGURE_SOURCES`).
+(:data:`FIGURE_SOURCES`), and no E-notation ("2.2e-04") in what a reader sees: the outputs of
+its cells and the numbers glued into its prose (:func:`e_notation_problems`).
 """
 
 from __future__ import annotations
 
 import ast
 import base64
+import html
+import re
 from pathlib import Path
 
 import jupytext
@@ -160,11 +163,95 @@ def synthetic_mark_problems(records: dict[str, dict | None],
     return problems
 
 
+def prose_lines(text: str):
+    """(line number, text) of the Markdown prose: no front matter, code cells, literal blocks
+    or display math; glued values, roles, inline code and inline math removed. Directives
+    (admonitions, glued figures) are prose: their captions and bodies are read."""
+    in_block, fence, in_math, directives = False, "", False, 0
+    lines = text.splitlines()
+    start = lines.index("---", 1) + 1 if lines and lines[0] == "---" else 0
+    for number, line in enumerate(lines[start:], start + 1):
+        stripped = line.strip()
+        if in_block:
+            in_block = not (stripped.startswith(fence) and stripped.strip(fence[0]) == "")
+            continue
+        opening = re.match(r"^(`{3,}|:{3,})(\{[^}]*\})?", stripped)
+        if opening:
+            marks, directive = opening.groups()
+            if directive in ("{code-cell}", "{math}") or (directive is None and (
+                    not directives or stripped != marks)):
+                in_block, fence = True, marks  # a code cell, display math, a literal block
+            elif directive:
+                directives += 1
+            else:
+                directives -= 1  # the end of a directive
+            continue
+        if stripped.startswith("$$"):
+            in_math = in_math != (not (stripped.endswith("$$") and len(stripped) > 2))
+            continue
+        if in_math:
+            continue
+        line = re.sub(r"\{[a-z:-]+\}`[^`]*`", " ", line)  # glue, eq, numref, ref, cite ...
+        line = re.sub(r"`[^`]*`", " ", line)
+        line = re.sub(r"\$[^$]*\$", " ", line)
+        yield number, line
+
+
+#: A number in E-notation: ``2.2e-04``, ``1E5``, ``-3.1e+07`` (not inside a word or a name).
+E_NOTATION = re.compile(r"(?<![\w.])[-\u2212]?\d+(?:\.\d*)?[eE][+\-\u2212]?\d+(?![\w.])")
+#: A number glued into the prose: {glue:text}`name` or {glue:text}`name:format`.
+GLUE_TEXT = re.compile(r"\{glue:text\}`([\w-]+)(?::([^`]*))?`")
+HIDDEN_OUTPUT_TAGS = {"remove-cell", "remove-output"}
+
+
+def _shown_text(output) -> str:
+    """The text a reader sees of one cell output: a stream, an error, the HTML's text (tags,
+    styles and scripts removed) or else the plain text; nothing of images."""
+    if output.get("output_type") == "stream":
+        return output.get("text", "")
+    if output.get("output_type") == "error":
+        return "\n".join(output.get("traceback", []))
+    data = output.get("data", {})
+    if "text/html" in data:
+        page = re.sub(r"<(style|script)\b.*?</\1>", " ", data["text/html"], flags=re.S)
+        return html.unescape(re.sub(r"<[^>]+>", " ", page))
+    return data.get("text/plain", "")
+
+
+def e_notation_problems(notebook, source: str) -> list[str]:
+    """One line per number in E-notation that a reader of the chapter would see: in the shown
+    output of a code cell (not a glue, not a cell whose output is removed) or in a glued number
+    of the prose (``source``, the chapter's MyST text), formatted as its role asks."""
+    problems = []
+    for number, cell in enumerate(notebook.cells):
+        if cell.cell_type != "code" or HIDDEN_OUTPUT_TAGS & set(cell.metadata.get("tags", [])):
+            continue
+        for output in cell.get("outputs", []):
+            if output.get("metadata", {}).get(SCRAPBOOK_KEY):
+                continue  # a glue: checked where the prose shows it
+            for match in E_NOTATION.finditer(_shown_text(output)):
+                problems.append(f"cell {number} output: {match.group(0)!r}")
+    values = glued_values(notebook)
+    for match in GLUE_TEXT.finditer(source):
+        name, spec = match.groups()
+        if name not in values:
+            continue
+        value = values[name]
+        try:
+            text = format(value, spec) if spec else str(value)
+        except (TypeError, ValueError):
+            text = str(value)
+        if E_NOTATION.search(text):
+            problems.append(f"{match.group(0)} shows {text!r}")
+    return problems
+
+
 def run_chapter(name: str, parameters: dict | None = None) -> dict:
     """Execute the chapter, check that every figure it draws keeps the book's figure rules
     (``squeal.plotting.figure_problems``: legible at the book's column width, panel letters,
-    no axis offsets) and that its glued figures carry the SYNTHETIC mark exactly when drawn
-    from the stand-in (:func:`synthetic_mark_problems`), and return its glued values."""
+    no axis offsets), that its glued figures carry the SYNTHETIC mark exactly when drawn
+    from the stand-in (:func:`synthetic_mark_problems`) and that no number a reader sees is in
+    E-notation (:func:`e_notation_problems`), and return its glued values."""
     notebook = execute_chapter(name, parameters)
     problems = figure_problems(figures(notebook))
     assert not problems, f"{name}: figures breaking the figure rules:\n" + "\n".join(problems)
@@ -172,4 +259,6 @@ def run_chapter(name: str, parameters: dict | None = None) -> dict:
                for glue_name, png in _glued(notebook, "image/png")}
     problems = synthetic_mark_problems(records)
     assert not problems, f"{name}: SYNTHETIC marks:\n" + "\n".join(problems)
+    problems = e_notation_problems(notebook, chapter_path(name).read_text())
+    assert not problems, f"{name}: E-notation a reader sees:\n" + "\n".join(problems)
     return glued_values(notebook)

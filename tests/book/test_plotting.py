@@ -5,6 +5,8 @@ from the stand-in."""
 
 from __future__ import annotations
 
+import re
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -139,13 +141,24 @@ def test_book_table_is_narrow_headers_wrap_numbers_rounded_no_row_numbers():
                       names=["reference", None])
     html = plotting.book_table(frame, index=True).to_html()
     assert "standard error" in html and "standard_error" not in html
-    assert ">0.01235<" in html and ">\u22122.5e\u221205<" in html  # 4 significant digits
+    assert ">0.01235<" in html and ">\u22122.5 \u00d7 10\u207b\u2075<" in html  # 4 digits, no E
     assert ">3<" in html  # integers as they are
     assert 'class="row_heading' not in html  # no index column
     assert ">reference<" in html and ">long reference<" in html  # the index as a column
     fixed = plotting.book_table(frame, decimals=3, rename={"n_days": "days"}).to_html()
     assert ">0.012<" in fixed and ">\u22120.000<" in fixed and ">days<" in fixed
     assert html == plotting.book_table(frame, index=True).to_html()  # same ids every build
+
+
+@pytest.mark.parametrize("value", [2.5e-5, -3.1e-9, 9.99996e-5, 1e-4, 0.5, 9999.7, 123456.7,
+                                   -2.2e11, 0.0, 1.0])
+@pytest.mark.parametrize("digits", [1, 2, 4, 6])
+def test_table_numbers_are_never_in_e_notation(value, digits):
+    text = plotting.table_number(value, digits)
+    assert not re.search(r"\d[eE][+\-\u2212]?\d", text), text
+    if abs(value) >= 1e-4:  # plain digits: the rounded value reads back
+        shown = float(text.replace("\u2212", "-").replace(",", ""))
+        assert shown == pytest.approx(value, rel=10.0 ** (1 - digits), abs=0.5)
 
 
 def test_panels_get_one_letter_style_in_reading_order():

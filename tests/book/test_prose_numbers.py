@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 
 import pytest
+from chapter_runner import prose_lines
 
 from squeal.paths import CHAPTERS
 
@@ -33,40 +34,6 @@ ALLOWED = {
     ("user-guide", "three engines"): "pandas, DuckDB and Dask, named where they are described",
     ("field-fit", "two days"): "a t interval needs two days",
 }
-
-
-def prose_lines(text: str):
-    """(line number, text) of the Markdown prose: no front matter, code cells, literal blocks
-    or display math; glued values, roles, inline code and inline math removed. Directives
-    (admonitions, glued figures) are prose: their captions and bodies are read."""
-    in_block, fence, in_math, directives = False, "", False, 0
-    lines = text.splitlines()
-    start = lines.index("---", 1) + 1 if lines and lines[0] == "---" else 0
-    for number, line in enumerate(lines[start:], start + 1):
-        stripped = line.strip()
-        if in_block:
-            in_block = not (stripped.startswith(fence) and stripped.strip(fence[0]) == "")
-            continue
-        opening = re.match(r"^(`{3,}|:{3,})(\{[^}]*\})?", stripped)
-        if opening:
-            marks, directive = opening.groups()
-            if directive in ("{code-cell}", "{math}") or (directive is None and (
-                    not directives or stripped != marks)):
-                in_block, fence = True, marks  # a code cell, display math, a literal block
-            elif directive:
-                directives += 1
-            else:
-                directives -= 1  # the end of a directive
-            continue
-        if stripped.startswith("$$"):
-            in_math = in_math != (not (stripped.endswith("$$") and len(stripped) > 2))
-            continue
-        if in_math:
-            continue
-        line = re.sub(r"\{[a-z:-]+\}`[^`]*`", " ", line)  # glue, eq, numref, ref, cite ...
-        line = re.sub(r"`[^`]*`", " ", line)
-        line = re.sub(r"\$[^$]*\$", " ", line)
-        yield number, line
 
 
 def typed_counts(name: str, folder=CHAPTERS) -> list[tuple[int, str]]:

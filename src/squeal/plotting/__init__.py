@@ -8,7 +8,7 @@ family of figures; every public name is importable from here (``squeal.plotting.
 - :mod:`squeal.plotting.style` -- the book style, the text record of every figure's PNG, the
   figure rules (legible text, one panel-letter style, no axis offsets), panel letters, the
   SYNTHETIC mark;
-- :mod:`squeal.plotting.tables` -- :func:`book_table`;
+- :mod:`squeal.plotting.tables` -- :func:`book_table`, :func:`table_number`;
 - :mod:`squeal.plotting.mechanics` -- the mechanics chapter (Figures 1-3, stability maps,
   nonlinear runs);
 - :mod:`squeal.plotting.criterion` -- the probabilistic criterion (Figure 4, Monte Carlo, the
@@ -71,7 +71,7 @@ from squeal.plotting.style import (
     shown_width_px,
     use_book_style,
 )
-from squeal.plotting.tables import book_table
+from squeal.plotting.tables import book_table, table_number
 
 __all__ = [
     "BOOK_COLUMN_PX",
@@ -122,5 +122,6 @@ __all__ = [
     "render_dpi",
     "rendered_text_px",
     "shown_width_px",
+    "table_number",
     "use_book_style",
 ]
