@@ -4,8 +4,9 @@ Used by the per-chapter tests. Executed notebooks are written under ``_build/pap
 Every chapter a test runs is also held to the book's figure rules: legible text, one
 panel-letter style and no axis offsets (``squeal.plotting.figure_problems``), the SYNTHETIC
 mark on exactly the panels of glued figures drawn from the synthetic stand-in
-(:data:`FIGURE_SOURCES`), and no E-notation ("2.2e-04") in what a reader sees: the outputs of
-its cells and the numbers glued into its prose (:func:`e_notation_problems`).
+(:data:`FIGURE_SOURCES`), no E-notation ("2.2e-04") in what a reader sees: the outputs of
+its cells and the numbers glued into its prose (:func:`e_notation_problems`), and no result's
+report printed as text (:func:`summary_text_problems`).
 """
 
 from __future__ import annotations
@@ -246,12 +247,34 @@ def e_notation_problems(notebook, source: str) -> list[str]:
     return problems
 
 
+#: The text form of a result's report (``squeal.results.Summary``): a title underlined by "=".
+SUMMARY_TEXT = re.compile(r"^\S[^\n]*\n=+\s*$", re.M)
+
+
+def summary_text_problems(notebook) -> list[str]:
+    """One line per shown cell output that is a result's report as plain text (``print(r)``,
+    ``r.summary()``): a chapter shows a result by its ``_repr_html_`` or ``to_frame()``."""
+    problems = []
+    for number, cell in enumerate(notebook.cells):
+        if cell.cell_type != "code" or HIDDEN_OUTPUT_TAGS & set(cell.metadata.get("tags", [])):
+            continue
+        for output in cell.get("outputs", []):
+            text = (output.get("text", "") if output.get("output_type") == "stream"
+                    else "" if "text/html" in output.get("data", {})
+                    else output.get("data", {}).get("text/plain", ""))
+            match = SUMMARY_TEXT.search(text)
+            if match:
+                problems.append(f"cell {number} output: {match.group(0).splitlines()[0]!r}")
+    return problems
+
+
 def run_chapter(name: str, parameters: dict | None = None) -> dict:
     """Execute the chapter, check that every figure it draws keeps the book's figure rules
     (``squeal.plotting.figure_problems``: legible at the book's column width, panel letters,
     no axis offsets), that its glued figures carry the SYNTHETIC mark exactly when drawn
-    from the stand-in (:func:`synthetic_mark_problems`) and that no number a reader sees is in
-    E-notation (:func:`e_notation_problems`), and return its glued values."""
+    from the stand-in (:func:`synthetic_mark_problems`), that no number a reader sees is in
+    E-notation (:func:`e_notation_problems`) and that no result is shown as its text report
+    (:func:`summary_text_problems`), and return its glued values."""
     notebook = execute_chapter(name, parameters)
     problems = figure_problems(figures(notebook))
     assert not problems, f"{name}: figures breaking the figure rules:\n" + "\n".join(problems)
@@ -261,4 +284,6 @@ def run_chapter(name: str, parameters: dict | None = None) -> dict:
     assert not problems, f"{name}: SYNTHETIC marks:\n" + "\n".join(problems)
     problems = e_notation_problems(notebook, chapter_path(name).read_text())
     assert not problems, f"{name}: E-notation a reader sees:\n" + "\n".join(problems)
+    problems = summary_text_problems(notebook)
+    assert not problems, f"{name}: a result's report as text:\n" + "\n".join(problems)
     return glued_values(notebook)

@@ -43,3 +43,11 @@ def test_rail_humidity_on_the_synthetic_station_is_the_librarys(glued, tmp_path)
     assert glued["rail_daily_diff_word"] == ("drier" if glued["rail_mean_daily_difference"] < 0
                                              else "wetter")
     assert "Figure" in glued["fig_rail_rh"]
+
+
+@pytest.mark.chapter
+def test_the_command_lines_day_table_is_shown_with_its_account(glued):
+    # the rail's day table of `squeal days --rh-at rail`, its days and passes, and the
+    # observations it read as saturated (a count within the half-hours it read)
+    assert glued["cli_days"] > 0 and glued["cli_passes"] > glued["cli_days"]
+    assert 0 <= glued["cli_dew_observations"] < glued["cli_observations"]

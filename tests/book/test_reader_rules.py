@@ -6,23 +6,34 @@
   "the paper's ref. [21]";
 - nothing is cited "n.d.": every entry of ``references.bib`` has its authors, year and venue,
   and a work that cannot be sourced is not an entry (the paper is named by its title);
-- the text says what is measured, not what changed ("now prints", "at commit 79f1c4e").
+- the text says what is measured, not what changed ("now prints", "at commit 79f1c4e");
+- the book's own equations carry numbers no other page shows (3.i, 7.i, not "(i)" in three
+  chapters), as ``_ext/paper_equations.py`` numbers them from the table of contents.
 
-No E-notation in what a reader sees is checked where the chapters run
-(``chapter_runner.e_notation_problems``); its rule is tested here.
+No E-notation and no result's report as plain text in what a reader sees are checked where the
+chapters run (``chapter_runner.e_notation_problems``, ``summary_text_problems``); their rules
+are tested here.
 """
 
 from __future__ import annotations
 
 import re
+import sys
 
 import nbformat
 import pytest
-from chapter_runner import e_notation_problems, prose_lines
+from chapter_runner import e_notation_problems, prose_lines, summary_text_problems
+from sphinx_external_toc.parsing import parse_toc_yaml
 
 from squeal.paths import CHAPTERS, ROOT
 
 CHAPTER_NAMES = sorted(p.stem for p in CHAPTERS.glob("*.md"))
+
+sys.path.insert(0, str(ROOT / "_ext"))
+try:
+    import paper_equations
+finally:
+    sys.path.pop(0)
 
 NUMREF = re.compile(r"\{numref\}`(?:[^`<]*<)?([\w-]+)>?`")
 #: Targets {numref} may number: figures and tables (equations have {eq}).
@@ -137,3 +148,32 @@ def test_the_e_notation_rule_reads_what_is_shown():
     assert e_notation_problems(notebook, source) == [
         "cell 0 output: '2.2e-04'", "cell 0 output: '1.5E+06'",
         "{glue:text}`small:.2g` shows '1e-07'"]
+
+
+def test_the_books_own_equation_numbers_are_unique_across_chapters():
+    prefixes = paper_equations.page_prefixes(parse_toc_yaml(str(ROOT / "_toc.yml")))
+    shown: dict[str, str] = {}
+    for name in CHAPTER_NAMES:
+        labels = re.findall(r"^\$\$ \(([\w-]+)\)\s*$", chapter_text(name), re.M)
+        own = [label for label in labels if not paper_equations.PAPER_LABEL.fullmatch(label)]
+        for index, label in enumerate(own, start=1):
+            number, _ = paper_equations.equation_number(label, index,
+                                                        prefixes.get(f"chapters/{name}", ""))
+            assert number not in shown, f"({number}) on {shown.get(number)} and {name}"
+            shown[number] = name
+    assert len(shown) >= 10 and "2.i" in shown  # the mechanics chapter's creep law
+
+
+def test_the_summary_text_rule_finds_a_printed_report():
+    report = "Per-day table\n=============\n\npasses read   200,474\n"
+    notebook = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_code_cell("print(days)", outputs=[
+            nbformat.v4.new_output("stream", name="stdout", text=report)]),
+        nbformat.v4.new_code_cell("days", outputs=[nbformat.v4.new_output(
+            "execute_result", data={"text/html": "<table></table>", "text/plain": report})]),
+        nbformat.v4.new_code_cell("print(days)", metadata={"tags": ["remove-cell"]}, outputs=[
+            nbformat.v4.new_output("stream", name="stdout", text=report)]),
+        nbformat.v4.new_code_cell("print(x)", outputs=[
+            nbformat.v4.new_output("stream", name="stdout", text="a = b\n== not a title\n")]),
+    ])
+    assert summary_text_problems(notebook) == ["cell 0 output: 'Per-day table'"]
