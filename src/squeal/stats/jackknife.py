@@ -42,7 +42,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 from scipy.special import ndtr
 
 from squeal import models
@@ -181,6 +180,10 @@ def block_calibration(block_days, n_groups, c: float, phi: float,
     >>> [round(float(x), 3) for x in block_calibration(30, 36, 0.0, 0.885)]
     [1.0, 0.99, 0.95]
     """
+    # scipy.stats is imported here, not with the module: it takes about 0.7 s, and every command
+    # line (``squeal days`` too) imports this module for CONFIDENCE while building its parser.
+    from scipy import stats
+
     share = block_variance_share(block_days, c, phi)
     df = np.asarray(n_groups, dtype=float) - 1.0
     q = stats.t.ppf(0.5 + confidence / 2.0, df)
