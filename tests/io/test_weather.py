@@ -139,6 +139,51 @@ def test_several_weather_files_are_combined(tmp_path):
         weather.read_weather([FIXTURES / "bom_dwo_201907.csv", clash])
 
 
+def _hourly(path, hours, start="2019-02-27T00:00:00Z", zone_text="Z"):
+    """Hourly readings in UTC, RH 50 + the hour of day; ``hours`` picks which of them."""
+    t0 = pd.Timestamp(start)
+    rows = [f"{(t0 + pd.Timedelta(hours=h)):%Y-%m-%dT%H:%M:%S}{zone_text},{50 + h % 24}\n"
+            for h in hours]
+    path.write_text("timestamp,rh_percent\n" + "".join(rows))
+    return path
+
+
+def test_a_local_day_split_over_two_files_keeps_all_its_readings(tmp_path):
+    # Monthly files cut at midnight UTC: local day 2019-03-01 in +10:00 has 10 readings in the
+    # February file and 14 in the March one; read together they are the one file's 24.
+    hours = range(4 * 24)
+    split = pd.Timestamp("2019-03-01T00:00:00Z") - pd.Timestamp("2019-02-27T00:00:00Z")
+    cut = int(split / pd.Timedelta(hours=1))
+    whole = weather.read_weather(_hourly(tmp_path / "all.csv", hours), tz="+10:00")
+    parts = [_hourly(tmp_path / "feb.csv", hours[:cut]),
+             _hourly(tmp_path / "mar.csv", hours[cut:])]
+    read = weather.read_weather(parts, tz="+10:00")
+    pd.testing.assert_frame_equal(read.days, whole.days)
+    assert "2019-03-01" in as_dict(read.days) and read.n_days_too_few == whole.n_days_too_few
+    assert read.notes == whole.notes
+    low = weather.read_weather(parts, tz="+10:00", min_readings=1)  # was "files disagree"
+    assert as_dict(low.days)["2019-03-01"] == as_dict(whole.days)["2019-03-01"]
+
+
+def test_readings_repeated_in_another_file_follow_the_one_rule(tmp_path):
+    day = range(24, 48)
+    first = _hourly(tmp_path / "a.csv", day)
+    again = _hourly(tmp_path / "b.csv", day[5:7])  # the same two readings: merged
+    read = weather.read_weather([first, again], tz="UTC")
+    assert read.n_repeats_merged == 2
+    assert read.days["n_readings"].tolist() == weather.read_weather(
+        first, tz="UTC").days["n_readings"].tolist()
+    other = tmp_path / "c.csv"
+    other.write_text("timestamp,rh_percent\n2019-02-28T05:00:00Z,10\n")
+    with pytest.raises(InputError, match=r"different rh_percent \(55 on .*a.csv line 7, 10 "
+                                         r"here\)") as err:
+        weather.read_weather([first, other], tz="UTC")
+    assert err.value.line == 2 and Path(err.value.path).name == "c.csv"
+    lenient = weather.read_weather([first, other], tz="UTC", lenient=True)
+    assert sorted(Path(f).name for f in lenient.rejects["file"]) == ["a.csv", "c.csv"]
+    assert lenient.days["n_readings"].tolist() == [23]
+
+
 # ------------------------------------------------------------------------------- climate
 
 def test_seasonal_cycle_peaks_in_winter():

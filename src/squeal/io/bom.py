@@ -352,15 +352,16 @@ def read_bom_half_hourly(path, tz: str | None = None, lenient: bool = False,
                         line=source.locations(rows), when=[
                             f"{t.astype('datetime64[m]')}".replace("T", " ") for t in time[rows]],
                         comparable=comparable[rows])
-    days, n_merged, too_few = sub_daily_means(path, readings, lenient, min_readings,
-                                              source.rejects, column=AWS_RH)
+    days, n_merged, too_few, kept = sub_daily_means(path, readings, lenient, min_readings,
+                                                    source.rejects, column=AWS_RH)
     if too_few.size:
         notes = (*notes, too_few_note(too_few, min_readings))
     return DailyHumidity(days=days, source_format=source_format,
                          n_rows_read=len(table), n_rows_unused=int((~keep & ~rejected).sum()),
                          rejects=rejects_table(source.rejects), observations=observations,
                          notes=notes, n_repeats_merged=n_merged,
-                         n_clipped=int((clipped & keep).sum()), n_days_too_few=int(too_few.size))
+                         n_clipped=int((clipped & keep).sum()), n_days_too_few=int(too_few.size),
+                         readings=kept)
 
 
 def _clock(table: pd.DataFrame, i0: int, skip: np.ndarray):

@@ -64,6 +64,10 @@ class DailyHumidity:
         Readings above 100 % (up to the tolerance) read as 100 %.
     n_days_too_few : int
         Days whose sub-daily readings were too few, or not spread over the day, for a mean.
+    readings : Readings or None
+        Sub-daily weather: the readings the means are of (repeats within the file resolved),
+        so that the readings of several files are averaged per day together
+        (:func:`squeal.io.weather.read_weather`). None for daily layouts.
     """
 
     days: pd.DataFrame
@@ -76,6 +80,7 @@ class DailyHumidity:
     n_repeats_merged: int = 0
     n_clipped: int = 0
     n_days_too_few: int = 0
+    readings: Readings | None = None
 
 
 def rh_checks(values: np.ndarray, column: str, shown) -> tuple[np.ndarray, np.ndarray, Check]:
@@ -92,11 +97,13 @@ def rh_checks(values: np.ndarray, column: str, shown) -> tuple[np.ndarray, np.nd
 
 @dataclass
 class Readings:
-    """Kept sub-daily readings of one file, for :func:`sub_daily_means`: per reading its
-    local ``day`` (days since 1970), an ``instant`` key (equal for equal times), the local
-    clock ``hour`` of its day [h], ``rh`` [%], the ``line`` it came from, and the text of its
-    time (``when``) for messages. ``comparable`` marks readings whose instant is certain (False
-    for a local time that happens twice, which may be two instants)."""
+    """Kept sub-daily readings of one file (or of several, :meth:`concat`), for
+    :func:`sub_daily_means`: per reading its local ``day`` (days since 1970), an ``instant``
+    key (equal for equal times), the local clock ``hour`` of its day [h], ``rh`` [%], the
+    ``line`` it came from, and the text of its time (``when``) for messages. ``comparable``
+    marks readings whose instant is certain (False for a local time that happens twice, which
+    may be two instants); ``path``, the file of each reading (None: the one file given to
+    :func:`sub_daily_means`)."""
 
     day: np.ndarray
     instant: np.ndarray
@@ -105,20 +112,61 @@ class Readings:
     line: np.ndarray
     when: list
     comparable: np.ndarray | None = None
+    path: np.ndarray | None = None
+
+    def subset(self, keep: np.ndarray) -> Readings:
+        """The readings where ``keep`` holds."""
+        rows = np.flatnonzero(keep)
+        return Readings(day=self.day[rows], instant=self.instant[rows], hour=self.hour[rows],
+                        rh=self.rh[rows], line=self.line[rows],
+                        when=[self.when[i] for i in rows.tolist()],
+                        comparable=None if self.comparable is None else self.comparable[rows],
+                        path=None if self.path is None else self.path[rows])
+
+    @staticmethod
+    def concat(parts) -> Readings:
+        """The readings of several files, ``(path, Readings)`` pairs, one after the other,
+        each reading labelled with its file."""
+        n = [r.rh.size for _, r in parts]
+        return Readings(
+            day=np.concatenate([r.day for _, r in parts]),
+            instant=np.concatenate([r.instant for _, r in parts]),
+            hour=np.concatenate([r.hour for _, r in parts]),
+            rh=np.concatenate([r.rh for _, r in parts]),
+            line=np.concatenate([r.line for _, r in parts]),
+            when=[w for _, r in parts for w in r.when],
+            comparable=np.concatenate([np.ones(r.rh.size, dtype=bool) if r.comparable is None
+                                       else r.comparable for _, r in parts]),
+            path=np.array([p for (p, _), k in zip(parts, n, strict=True) for _ in range(k)],
+                          dtype=object))
 
 
 def sub_daily_means(path, readings: Readings, lenient: bool, min_readings: int,
                     rejects: list, column: str = "rh_percent"):
     """Daily means of sub-daily readings by the rules of the module doc.
 
-    Returns ``(days, n_merged, too_few)``: ``days`` with ``date``, ``rh_percent`` and
+    Returns ``(days, n_merged, too_few, kept)``: ``days`` with ``date``, ``rh_percent`` and
     ``n_readings``; the count of readings merged as exact repeats; the dates (datetime64)
-    whose readings were too few or not spread over the day. A conflict raises
-    :class:`~squeal.errors.InputError` naming both lines, or with ``lenient`` is appended to
-    ``rejects``.
+    whose readings were too few or not spread over the day; the readings the means are of. A
+    conflict raises :class:`~squeal.errors.InputError` naming both lines, or with ``lenient``
+    is appended to ``rejects``.
     """
+    r, n_merged = resolve_repeats(path, readings, lenient, rejects, column)
+    days, too_few = daily_means(r, min_readings)
+    return days, n_merged, too_few, r
+
+
+def resolve_repeats(path, readings: Readings, lenient: bool, rejects: list,
+                    column: str = "rh_percent") -> tuple[Readings, int]:
+    """The readings left when exact repeats at one instant are merged and conflicting ones
+    refused (or, with ``lenient``, appended to ``rejects``), and the count merged (module
+    doc)."""
     r = readings
     n = r.rh.size
+
+    def file_of(i: int):
+        return path if r.path is None else r.path[i]
+
     comparable = np.ones(n, dtype=bool) if r.comparable is None else r.comparable
     keep = np.ones(n, dtype=bool)
     n_merged = 0
@@ -138,19 +186,27 @@ def sub_daily_means(path, readings: Readings, lenient: bool, min_readings: int,
                     first = bad.iloc[0]
                     other = bad[bad["t"] == first["t"]].iloc[1]
                     i, j = int(first["i"]), int(other["i"])
-                    raise InputError(path, (
+                    where = (f"line {int(r.line[i])}" if file_of(i) == file_of(j) else
+                             f"{shown_path(file_of(i))} line {int(r.line[i])}")
+                    raise InputError(file_of(j), (
                         f"two readings at {r.when[j]} with different {column} "
-                        f"({r.rh[i]:g} on line {int(r.line[i])}, {r.rh[j]:g} here)"),
+                        f"({r.rh[i]:g} on {where}, {r.rh[j]:g} here)"),
                         line=int(r.line[j]), column=column)
                 for i in bad["i"].tolist():
-                    rejects.append((shown_path(path), int(r.line[i]), column,
+                    rejects.append((shown_path(file_of(i)), int(r.line[i]), column,
                                     "conflicting readings at one instant", str(r.when[i])))
                 keep[bad["i"].to_numpy()] = False
-    day, rh, hour = r.day[keep], r.rh[keep], r.hour[keep]
+    return (r if keep.all() else r.subset(keep)), n_merged
+
+
+def daily_means(r: Readings, min_readings: int):
+    """``(days, too_few)`` of :func:`sub_daily_means`: the mean of each local day that has
+    enough readings (module doc), and the dates of those that have not."""
+    day, rh, hour = r.day, r.rh, r.hour
     if day.size == 0:
         return (pd.DataFrame({"date": pd.Series(dtype="datetime64[ns]"),
                               "rh_percent": pd.Series(dtype=float),
-                              "n_readings": pd.Series(dtype=np.int64)}), n_merged,
+                              "n_readings": pd.Series(dtype=np.int64)}),
                 np.zeros(0, dtype="datetime64[ns]"))
     quarter = np.clip(np.floor_divide(hour, QUARTER_HOURS), 0, 3).astype(np.int64)
     frame = pd.DataFrame({"day": day, "rh": rh, "q": quarter})
@@ -164,7 +220,7 @@ def sub_daily_means(path, readings: Readings, lenient: bool, min_readings: int,
     days = pd.DataFrame({"date": dates[enough],
                          "rh_percent": per_day["rh_percent"].to_numpy()[enough] + 0.0,
                          "n_readings": per_day["n_readings"].to_numpy(np.int64)[enough]})
-    return days, n_merged, dates[~enough]
+    return days, dates[~enough]
 
 
 def too_few_note(dates: np.ndarray, min_readings: int) -> str:
@@ -174,5 +230,8 @@ def too_few_note(dates: np.ndarray, min_readings: int) -> str:
     rule = (f"fewer than {min_readings} readings, or none in one of the quarters 00-06, "
             "06-12, 12-18, 18-24 h" if min_readings >= 4 else
             f"fewer than {min_readings} readings")
-    return (f"{dates.size:,d} days of sub-daily weather without a daily mean ({rule}; "
-            f"--min-readings): {shown}{more}")
+    return f"{dates.size:,d} {TOO_FEW_MARK} ({rule}; --min-readings): {shown}{more}"
+
+
+#: The words of every :func:`too_few_note` line after its count.
+TOO_FEW_MARK = "days of sub-daily weather without a daily mean"

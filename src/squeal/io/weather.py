@@ -25,6 +25,7 @@ malformed row is set aside in ``rejects`` instead of stopping (the engine of
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,7 @@ import pyarrow.compute as pc
 from squeal.errors import InputError, SquealError
 from squeal.io import manifest
 from squeal.io.bom import (
+    AWS_RH,
     is_bom_daily_observations,
     is_bom_half_hourly,
     read_bom_daily_observations,
@@ -42,8 +44,11 @@ from squeal.io.bom import (
 )
 from squeal.io.formats import PassesFormat, WeatherFormat
 from squeal.io.humidity import (
+    TOO_FEW_MARK,
     DailyHumidity,
     Readings,
+    daily_means,
+    resolve_repeats,
     rh_checks,
     sub_daily_means,
     too_few_note,
@@ -67,6 +72,7 @@ from squeal.io.tables import (
     null_mask,
     numeric_column,
     open_table,
+    shown_path,
     sniff,
     text_at,
     trimmed_text,
@@ -123,6 +129,7 @@ def _read_generic_weather(path: Path, tz: str | None, lenient: bool, fmt: Weathe
     rows = np.flatnonzero(usable)
     n_merged = n_too_few = 0
     notes: tuple[str, ...] = ()
+    kept = None
     if daily:
         frame = pd.DataFrame({"date": (EPOCH + day[rows]).astype("datetime64[ns]"),
                               "rh_percent": rh[rows]})
@@ -136,8 +143,9 @@ def _read_generic_weather(path: Path, tz: str | None, lenient: bool, fmt: Weathe
                             line=source.locations(rows) if rows.size else np.zeros(0, np.int64),
                             when=[shown(int(i)) for i in rows],
                             comparable=~info["resolved"][rows])
-        frame, n_merged, too_few = sub_daily_means(path, readings, lenient, min_readings,
-                                                   source.rejects, column=rh_name)
+        frame, n_merged, too_few, kept = sub_daily_means(path, readings, lenient,
+                                                         min_readings, source.rejects,
+                                                         column=rh_name)
         n_too_few = int(too_few.size)
         if n_too_few:
             notes = (too_few_note(too_few, min_readings),)
@@ -147,7 +155,8 @@ def _read_generic_weather(path: Path, tz: str | None, lenient: bool, fmt: Weathe
                          n_rows_read=table.num_rows + len(source.skipped_lines),
                          n_rows_unused=int((good & np.isnan(rh)).sum()), rejects=rejects,
                          notes=notes, n_repeats_merged=n_merged,
-                         n_clipped=int((clipped & usable).sum()), n_days_too_few=n_too_few)
+                         n_clipped=int((clipped & usable).sum()), n_days_too_few=n_too_few,
+                         readings=kept)
 
 
 def date_column(arr: pa.Array, column: str = "date", fmt: str | None = None):
@@ -259,13 +268,16 @@ def read_weather(weather_path, tz: str | None = None,
         parts.append((p, part))
     if len(parts) == 1:
         return parts[0][1]
-    frames = []
-    for p, part in parts:
-        frame = part.days.copy()
-        frame["line"] = np.nan  # a daily value's line is its file's business, checked there
-        frame["file"] = str(p)
-        frames.append(frame)
     rejects = [tuple(r) for _, part in parts for r in part.rejects.itertuples(index=False)]
+    pooled = _pooled_readings(parts, lenient, rejects, fmt.rh_percent, min_readings)
+    frames = []
+    for label, days_of in [(str(p), part.days) for p, part in parts if part.readings is None
+                           or part.source_format not in pooled] + [
+                               (", ".join(pool.files), pool.days) for pool in pooled.values()]:
+        frame = days_of.copy()
+        frame["line"] = np.nan  # a daily value's line is its file's business, checked there
+        frame["file"] = label
+        frames.append(frame)
     days = check_daily_duplicates(None, pd.concat(frames, ignore_index=True), lenient, rejects)
     keep = ["date", "rh_percent"] + (["n_readings"] if "n_readings" in days.columns else [])
     days = days.sort_values("date")[keep].reset_index(drop=True)
@@ -280,8 +292,44 @@ def read_weather(weather_path, tz: str | None = None,
         rejects=pd.DataFrame(rejects, columns=empty_rejects().columns),
         observations=(pd.concat(observed, ignore_index=True).sort_values("time", kind="stable")
                       .reset_index(drop=True) if observed else None),
-        notes=tuple(dict.fromkeys(n for _, pt in parts for n in pt.notes)),
-        n_repeats_merged=sum(pt.n_repeats_merged for _, pt in parts),
+        notes=tuple(dict.fromkeys(
+            [n for _, pt in parts for n in pt.notes
+             if not (pt.source_format in pooled and TOO_FEW_MARK in n)]
+            + [too_few_note(pool.too_few, min_readings) for pool in pooled.values()
+               if pool.too_few.size])),
+        n_repeats_merged=(sum(pt.n_repeats_merged for _, pt in parts)
+                          + sum(pool.n_merged for pool in pooled.values())),
         n_clipped=sum(pt.n_clipped for _, pt in parts),
-        n_days_too_few=sum(pt.n_days_too_few for _, pt in parts),
+        n_days_too_few=(sum(pt.n_days_too_few for _, pt in parts
+                            if pt.source_format not in pooled)
+                        + sum(pool.too_few.size for pool in pooled.values())),
     )
+
+
+@dataclass
+class _Pool:
+    """The sub-daily readings of several files of one layout, averaged per day together."""
+
+    files: list[str]
+    days: pd.DataFrame
+    n_merged: int
+    too_few: np.ndarray
+
+
+def _pooled_readings(parts, lenient: bool, rejects: list, rh_name: str,
+                     min_readings: int) -> dict[str, _Pool]:
+    """Per sub-daily layout given by two or more files (plain tables; BoM half-hourly
+    files), the daily means of all their readings together: a local day split over two files
+    (monthly files cut on another clock than the site's days) keeps every reading, and a
+    reading repeated in another file follows the one rule for repeats (merged when equal,
+    refused or rejected when not)."""
+    out = {}
+    for layout, column in (("sub-daily", rh_name), ("bom-half-hourly", AWS_RH)):
+        mine = [(p, pt.readings) for p, pt in parts
+                if pt.readings is not None and pt.source_format == layout]
+        if len(mine) < 2:
+            continue
+        kept, n_merged = resolve_repeats(None, Readings.concat(mine), lenient, rejects, column)
+        days, too_few = daily_means(kept, min_readings)
+        out[layout] = _Pool([shown_path(p) for p, _ in mine], days, n_merged, too_few)
+    return out

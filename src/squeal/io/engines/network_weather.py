@@ -109,7 +109,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
                 hour=np.mod(wall[usable], tables.NS_PER_DAY) / 3.6e12, rh=rh[usable],
                 line=source.locations(usable) if usable.size else np.zeros(0, np.int64),
                 when=[shown(int(i)) for i in usable], comparable=~twice[usable])
-            frame, n_merged, too_few = humidity.sub_daily_means(
+            frame, n_merged, too_few, _ = humidity.sub_daily_means(
                 path, readings, lenient, min_readings, source.rejects)
             notes = (humidity.too_few_note(too_few, min_readings),) if too_few.size else ()
         unused = int((good & mine & np.isnan(rh)).sum())
