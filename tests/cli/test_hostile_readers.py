@@ -234,6 +234,31 @@ def test_a_passes_file_with_two_sites_is_refused_without_by_site(tmp_path, run):
         error_line(run("days", "--passes", "p.csv", "--weather", weather))
 
 
+def test_a_second_site_in_another_file_is_refused_too(tmp_path, run):
+    header = "site,timestamp,speed_kmh,squeal\n"
+    write(tmp_path, "a.csv", header + "A,2019-03-01T09:00:00+10:00,30,0\n")
+    write(tmp_path, "b.csv", header + "B,2019-03-01T10:00:00+10:00,20,1\n")
+    weather = write(tmp_path, "w.csv", WEATHER)
+    assert "b.csv:2: column site: a second site 'B' (a.csv:2 has 'A'): give --by site" in \
+        error_line(run("days", "--passes", "a.csv", "b.csv", "--weather", weather))
+    pq.write_table(pa.table({"timestamp": ["2019-03-02T09:00:00+10:00"], "speed_kmh": [3.0],
+                             "squeal": [0], "site": ["B"]}), tmp_path / "c.parquet")
+    assert "c.parquet: row 1: column site: a second site 'B' (a.csv:2 has 'A')" in \
+        error_line(run("days", "--passes", "a.csv", "c.parquet", "--weather", weather))
+    assert "a.csv:2: column site: a second site 'A' (c.parquet row 1 has 'B')" in \
+        error_line(run("days", "--passes", "c.parquet", "a.csv", "--weather", weather))
+    two = [write(tmp_path, f"w{i}.csv", f"site,date,rh_percent\n{s},2019-03-0{i},50\n")
+           for i, s in ((1, "A"), (2, "B"))]
+    plain = write(tmp_path, "p.csv", PASSES)  # no site column
+    assert "w2.csv:2: column site: a second site 'B' (w1.csv:2 has 'A')" in error_line(
+        run("days", "--passes", plain, "--weather", *two))
+    # the weather of another site than the passes name
+    assert "w2.csv:2: column site: a second site 'B' (a.csv:2 has 'A')" in error_line(
+        run("days", "--passes", "a.csv", "--weather", two[1]))
+    status, out, _ = run("days", "--passes", "a.csv", "--weather", two[0])
+    assert status == 0 and out.splitlines()[1:] == ["2019-03-01,1,0,50,30"]
+
+
 def test_several_passes_files_patterns_and_folders_are_one_site(tmp_path, run):
     (tmp_path / "x").mkdir()
     lines = PASSES.splitlines()

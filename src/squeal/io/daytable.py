@@ -25,7 +25,7 @@ import pandas as pd
 from squeal.errors import SquealError
 from squeal.io import manifest, safeio
 from squeal.io.inputs import ReadOptions, expand_paths
-from squeal.io.passes import MAX_SPEED_KMH, validated_passes
+from squeal.io.passes import MAX_SPEED_KMH, FirstSite, validated_passes
 from squeal.io.tables import EPOCH, empty_rejects, reason_counts, shown_path
 from squeal.io.timestamps import check_time_zone
 from squeal.io.weather import read_weather
@@ -373,11 +373,13 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
     reading = reading or ReadOptions()
     passes_files = expand_paths(passes_path)
     manifest.verify_inputs(passes_files, weather_paths)  # one campaign; each reader checks too
+    site = FirstSite()  # the one site that passes and weather may name
     passes = validated_passes(passes_files, tz, lenient, max_speed_kmh=max_speed_kmh,
-                              fmt=reading.passes_format, drop_repeats=reading.drop_repeats)
+                              fmt=reading.passes_format, drop_repeats=reading.drop_repeats,
+                              site=site)
     weather = read_weather(weather_paths, tz, lenient, rail_temperature=rail_temperature,
                            fmt=reading.weather_format, text_tz=reading.weather_tz,
-                           min_readings=reading.min_readings)
+                           min_readings=reading.min_readings, site=site)
     joined = join_weather(daily_counts(passes.day, passes.squeal, passes.speed_kmh),
                           weather.days)
     used, missing = joined.days, joined.missing

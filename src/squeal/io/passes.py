@@ -209,28 +209,45 @@ def time_array(table: pa.Table, fmt: PassesFormat) -> pa.Array:
     return pc.binary_join_element_wise(*parts, " ")
 
 
-def one_site_check(source: Source, column: str) -> Check:
-    """Rows whose site differs from the first row's: a one-site read never pools two sites."""
+@dataclass
+class FirstSite:
+    """The site the first row of a one-site read names, and where (its file and line): every
+    later row, in any of the run's passes or weather files, must name the same site."""
+
+    value: str | None = None
+    path: Path | None = None
+    line: int | None = None
+    unit: str = "line"
+
+
+def one_site_check(source: Source, column: str, seen: FirstSite | None = None) -> Check:
+    """Rows whose site differs from the first row's (of this file, or of an earlier file of
+    the run: ``seen``, updated here): a one-site read never pools two sites."""
+    seen = FirstSite() if seen is None else seen
     arr = as_array(source.table[column])
     if not (pa.types.is_string(arr.type) or pa.types.is_large_string(arr.type)):
         arr = pc.cast(arr, pa.string())
     text, missing = trimmed_text(arr)
     values = np.asarray(text.to_numpy(zero_copy_only=False), dtype=object)
     present = np.flatnonzero(~missing)
-    other = np.zeros(len(values), dtype=bool)
-    first = line = None
-    if present.size:
-        first = values[present[0]]
-        other = ~missing & (values != first)
-        line = int(source.locations(present[:1])[0])
+    if seen.value is None and present.size:
+        seen.value = values[present[0]]
+        seen.path, seen.line = source.path, int(source.locations(present[:1])[0])
+        seen.unit = "row" if source.kind == "parquet" else "line"
+    other = (~missing & (values != seen.value) if seen.value is not None
+             else np.zeros(len(values), dtype=bool))
+    where = f"{seen.unit} {seen.line}"
+    if seen.path != source.path:
+        where = (f"{shown_path(seen.path)}:{seen.line}" if seen.unit == "line"
+                 else f"{shown_path(seen.path)} {where}")
     shown = text_at(arr)
     return Check(column, other, lambda i: (
-        f"a second site {values[i]!r} (line {line} has {first!r}): give --by site for one "
+        f"a second site {values[i]!r} ({where} has {seen.value!r}): give --by site for one "
         "table per site, or one site's rows"), shown)
 
 
 def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
-                    fmt: PassesFormat, drop_repeats: bool) -> PassArrays:
+                    fmt: PassesFormat, drop_repeats: bool, seen: FirstSite) -> PassArrays:
     expected_rows = manifest.expected_rows(path)
     names = column_names(path, "passes")
     axle = _optional(fmt.axle_id, "axle_id", names, path)
@@ -259,7 +276,7 @@ def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
                                                   fmt.squeal_true, fmt.squeal_false)
         checks += speed_checks + squeal_checks
         if site is not None:
-            checks.append(one_site_check(source, site))
+            checks.append(one_site_check(source, site, seen))
         if check_optional and "level_db" in table.column_names \
                 and fmt.squeal_level_db != "level_db":
             _, level_checks = numeric_column(as_array(table["level_db"]), "level_db",
@@ -304,22 +321,25 @@ def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
 def validated_passes(passes_path, tz: str | None = None, lenient: bool = False,
                      check_optional: bool = False, max_speed_kmh: float = MAX_SPEED_KMH,
                      fmt: PassesFormat | None = None,
-                     drop_repeats: bool = False) -> PassArrays:
+                     drop_repeats: bool = False, site: FirstSite | None = None) -> PassArrays:
     """Read and validate passes files; return the good passes as arrays (see module doc).
 
     ``passes_path`` is a file, a folder, a pattern, or a sequence of them
     (:func:`squeal.io.inputs.expand_paths`), read as one site in order; ``fmt`` the layout of
     the files (:class:`squeal.io.formats.PassesFormat`; default the plain layout). The required
     columns are always checked; ``level_db`` only when ``check_optional``. A speed above
-    ``max_speed_kmh`` [km/h] makes a bad row; see the module doc for repeated rows.
+    ``max_speed_kmh`` [km/h] makes a bad row; see the module doc for repeated rows. A
+    ``site`` column must name one site in every file (``site``, a :class:`FirstSite` shared
+    with the weather's read, is the first named).
     """
     tz = check_time_zone(tz)
     fmt = fmt or PLAIN
     files = expand_paths(passes_path)
+    site = FirstSite() if site is None else site
     parts, keys = [], []
     for path in files:
         part, key = _validated_file(path, tz, lenient, check_optional, max_speed_kmh, fmt,
-                                    drop_repeats)
+                                    drop_repeats, site)
         parts.append(part)
         keys.append(key)
     if len(parts) == 1:

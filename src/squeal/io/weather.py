@@ -54,7 +54,7 @@ from squeal.io.humidity import (
     too_few_note,
 )
 from squeal.io.inputs import DEFAULT_MIN_READINGS
-from squeal.io.passes import one_site_check, time_array
+from squeal.io.passes import FirstSite, one_site_check, time_array
 from squeal.io.tables import (
     EPOCH,
     NS_PER_DAY,
@@ -84,7 +84,8 @@ from squeal.io.timestamps import check_time_zone, parse_with_format, timestamp_c
 # --------------------------------------------------------------------------------------------
 
 def _read_generic_weather(path: Path, tz: str | None, lenient: bool, fmt: WeatherFormat,
-                          text_tz: str | None, min_readings: int) -> DailyHumidity:
+                          text_tz: str | None, min_readings: int,
+                          seen: FirstSite | None) -> DailyHumidity:
     names = column_names(path, "weather")
     rh_name = fmt.rh_percent
     if rh_name not in names:
@@ -121,7 +122,7 @@ def _read_generic_weather(path: Path, tz: str | None, lenient: bool, fmt: Weathe
                                                 instants=info, text_tz=fmt.tz or text_tz,
                                                 fmt=fmt.timestamp_format)
         if site is not None:
-            date_checks.append(one_site_check(source, site))
+            date_checks.append(one_site_check(source, site, seen))
     except ColumnError as err:
         raise InputError(path, err.message, column=err.column) from None
     good = apply_checks(source, date_checks + checks, lenient)
@@ -224,7 +225,8 @@ def detect_weather_format(path) -> str:
 def read_weather(weather_path, tz: str | None = None,
                  lenient: bool = False, rail_temperature=None, fmt: WeatherFormat | None = None,
                  text_tz: str | None = None,
-                 min_readings: int = DEFAULT_MIN_READINGS) -> DailyHumidity:
+                 min_readings: int = DEFAULT_MIN_READINGS,
+                 site: FirstSite | None = None) -> DailyHumidity:
     """Daily mean relative humidity per local calendar day from one or more weather files.
 
     ``weather_path`` is a path or a sequence of paths (e.g. one BoM monthly file each); their
@@ -235,7 +237,9 @@ def read_weather(weather_path, tz: str | None = None,
     ``fmt`` (:class:`squeal.io.formats.WeatherFormat`) names a plain table's columns and layout;
     ``text_tz`` is the zone naive weather times are written in (the format's ``tz`` wins; by
     default ``tz``, the site's, which defines the days); ``min_readings`` the fewest
-    sub-daily readings of a day for its mean (:mod:`squeal.io.humidity`). Every file is checked
+    sub-daily readings of a day for its mean (:mod:`squeal.io.humidity`); ``site``, the site
+    the passes named (:class:`squeal.io.passes.FirstSite`): a ``site`` column of any file must
+    name that one, or one site in every file. Every file is checked
     against a campaign manifest beside it first (:func:`squeal.io.manifest.expected_rows`).
 
     Returns
@@ -246,6 +250,7 @@ def read_weather(weather_path, tz: str | None = None,
     tz = check_time_zone(tz)
     text_tz = check_time_zone(text_tz)
     fmt = fmt or WeatherFormat()
+    site = FirstSite() if site is None else site
     paths = [weather_path] if isinstance(weather_path, (str, Path)) else list(weather_path)
     if not paths:
         raise SquealError("no weather file given")
@@ -264,7 +269,7 @@ def read_weather(weather_path, tz: str | None = None,
             part = read_bom_half_hourly(p, tz, lenient, rail_temperature=rail_temperature,
                                         text_tz=fmt.tz or text_tz, min_readings=min_readings)
         else:
-            part = _read_generic_weather(p, tz, lenient, fmt, text_tz, min_readings)
+            part = _read_generic_weather(p, tz, lenient, fmt, text_tz, min_readings, site)
         parts.append((p, part))
     if len(parts) == 1:
         return parts[0][1]
