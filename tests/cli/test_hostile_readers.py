@@ -334,6 +334,34 @@ def test_a_format_file_that_is_a_fifo_is_refused_without_waiting(tmp_path, run):
         run("days", "--passes", "p.csv", "--passes-format", "f.toml", "--weather", "w.csv"))
 
 
+@pytest.mark.parametrize("extra", [["--by", "site"], ["--sites", "s.csv", "--by", "site"],
+                                   ["--engine", "duckdb"]])
+def test_a_vendor_network_export_is_refused_with_what_to_do(tmp_path, run, extra):
+    (tmp_path / "N" / "site=A").mkdir(parents=True)
+    write(tmp_path, "N/site=A/p.csv", "Date,V,S\n2019-03-01,3,No\n")
+    write(tmp_path, "f.toml", 'timestamp = "Date"\nspeed_kmh = "V"\nsqueal = "S"\n'
+          'squeal_true = ["Yes"]\nsqueal_false = ["No"]\nsite = "Site"\n')
+    write(tmp_path, "s.csv", "site,tz\nA,UTC\n")
+    line = error_line(run("days", "--passes", "N", "--passes-format", "f.toml", "--weather",
+                          write(tmp_path, "w.csv", WEATHER), *extra))
+    assert line.endswith("--passes-format reads one site's files; it does not combine with "
+                         "--by site, --engine duckdb/dask, --sites or a folder of site=<id> "
+                         "folders: read each site's export on its own (a network is read "
+                         "from the plain layout, data/README.md section 3)")
+
+
+def test_a_second_site_under_a_format_file_says_one_site_at_a_time(tmp_path, run):
+    write(tmp_path, "all.csv", "Site,Date,V,S\nA,2019-03-01,3,No\nB,2019-03-01,4,Yes\n")
+    write(tmp_path, "f.toml", 'timestamp = "Date"\ntimestamp_format = "%Y-%m-%d"\n'
+          'speed_kmh = "V"\nsqueal = "S"\nsqueal_true = ["Yes"]\nsqueal_false = ["No"]\n'
+          'site = "Site"\n')
+    line = error_line(run("days", "--passes", "all.csv", "--passes-format", "f.toml",
+                          "--weather", write(tmp_path, "w.csv", WEATHER), "--tz", "UTC"))
+    assert "all.csv:3: column Site: a second site 'B' (line 2 has 'A'): a format file's " \
+           "layout is read one site at a time: give one site's rows" in line
+    assert "--by site" not in line  # which would refuse the format file
+
+
 def test_squeal_values_and_levels_from_a_format(tmp_path, run):
     write(tmp_path, "p.csv", "When,Speed,Squeal,Level\n2019-03-01 09:00,30,Yes,91\n"
           "2019-03-01 10:00,20,no,89.9\n2019-03-02 09:00,40, NO ,90\n")

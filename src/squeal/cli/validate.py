@@ -89,7 +89,9 @@ ONE_SITE_READING = ("passes_format", "weather_format", "weather_tz", "drop_repea
 READER_RULES = tuple(
     Rule(o, options.network_mode, "reads one site's files; it does not combine with --by "
                                   "site, --engine duckdb/dask, --sites or a folder of "
-                                  "site=<id> folders") for o in ONE_SITE_READING)
+                                  "site=<id> folders: read each site's export on its own "
+                                  "(a network is read from the plain layout, data/README.md "
+                                  "section 3)") for o in ONE_SITE_READING)
 RAIL_OPTIONS = ("rail_offset_c", "rail_day_excess_c", "rail_night_deficit_c", "rail_sun_hours")
 DAYS_RULES = (
     *LENIENT_RULES, *NETWORK_RULES, *READER_RULES,

@@ -220,9 +220,19 @@ class FirstSite:
     unit: str = "line"
 
 
-def one_site_check(source: Source, column: str, seen: FirstSite | None = None) -> Check:
+#: What to do about a second site: the plain layout can be read as a network.
+BY_SITE_HINT = "give --by site for one table per site, or one site's rows"
+#: ... and a vendor layout (a format file) only one site at a time.
+ONE_AT_A_TIME_HINT = ("a format file's layout is read one site at a time: give one site's "
+                      "rows (a network is read from the plain layout, data/README.md "
+                      "section 3)")
+
+
+def one_site_check(source: Source, column: str, seen: FirstSite | None = None,
+                   hint: str = BY_SITE_HINT) -> Check:
     """Rows whose site differs from the first row's (of this file, or of an earlier file of
-    the run: ``seen``, updated here): a one-site read never pools two sites."""
+    the run: ``seen``, updated here): a one-site read never pools two sites. ``hint`` says
+    what to do instead."""
     seen = FirstSite() if seen is None else seen
     arr = as_array(source.table[column])
     if not (pa.types.is_string(arr.type) or pa.types.is_large_string(arr.type)):
@@ -242,8 +252,7 @@ def one_site_check(source: Source, column: str, seen: FirstSite | None = None) -
                  else f"{shown_path(seen.path)} {where}")
     shown = text_at(arr)
     return Check(column, other, lambda i: (
-        f"a second site {values[i]!r} ({where} has {seen.value!r}): give --by site for one "
-        "table per site, or one site's rows"), shown)
+        f"a second site {values[i]!r} ({where} has {seen.value!r}): {hint}"), shown)
 
 
 def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
@@ -276,7 +285,8 @@ def _validated_file(path: Path, tz, lenient, check_optional, max_speed_kmh,
                                                   fmt.squeal_true, fmt.squeal_false)
         checks += speed_checks + squeal_checks
         if site is not None:
-            checks.append(one_site_check(source, site, seen))
+            checks.append(one_site_check(source, site, seen, BY_SITE_HINT if fmt.path is None
+                                         else ONE_AT_A_TIME_HINT))
         if check_optional and "level_db" in table.column_names \
                 and fmt.squeal_level_db != "level_db":
             _, level_checks = numeric_column(as_array(table["level_db"]), "level_db",

@@ -54,7 +54,13 @@ from squeal.io.humidity import (
     too_few_note,
 )
 from squeal.io.inputs import DEFAULT_MIN_READINGS
-from squeal.io.passes import FirstSite, one_site_check, time_array
+from squeal.io.passes import (
+    BY_SITE_HINT,
+    ONE_AT_A_TIME_HINT,
+    FirstSite,
+    one_site_check,
+    time_array,
+)
 from squeal.io.tables import (
     EPOCH,
     NS_PER_DAY,
@@ -122,7 +128,8 @@ def _read_generic_weather(path: Path, tz: str | None, lenient: bool, fmt: Weathe
                                                 instants=info, text_tz=fmt.tz or text_tz,
                                                 fmt=fmt.timestamp_format)
         if site is not None:
-            date_checks.append(one_site_check(source, site, seen))
+            date_checks.append(one_site_check(source, site, seen, BY_SITE_HINT
+                                              if fmt.path is None else ONE_AT_A_TIME_HINT))
     except ColumnError as err:
         raise InputError(path, err.message, column=err.column) from None
     good = apply_checks(source, date_checks + checks, lenient)
