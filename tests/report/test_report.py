@@ -113,6 +113,31 @@ def test_report_notebook_runs_as_a_chapter_and_holds_what_fit_gives(campaign, tm
 
 
 @pytest.mark.chapter
+def test_report_of_several_passes_files_holds_what_fit_gives_for_them(campaign, tmp_path):
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(campaign / "passes.parquet")
+    half = table.num_rows // 2
+    parts = [tmp_path / "exports" / name for name in ("a.parquet", "b.parquet")]
+    parts[0].parent.mkdir()
+    pq.write_table(table.slice(0, half), parts[0])
+    pq.write_table(table.slice(half), parts[1])
+    # two files as two --passes options, and as a folder: one site, read in file order
+    two = ["--passes", parts[0], "--passes", parts[1], "--weather", campaign / "weather.csv"]
+    out = tmp_path / "r.html"
+    result = squeal("report", *two, "--title", "Two exports", "--out", out)
+    assert result.returncode == 0, result.stderr
+    text = out.read_text(encoding="utf-8")
+    page = assert_self_contained(text)
+    fits = {m: fit_json(*two, "--method", m) for m in ("bins", "mle")}
+    assert fits["bins"] == fit_json("--passes", parts[0].parent, "--weather",
+                                    campaign / "weather.csv", "--method", "bins")
+    assert fits["bins"]["n_passes_read"] == table.num_rows
+    assert_holds_the_fits(text, page, {f"{parts[0]} and 1 more": fits})
+    assert f"{half:,d}" in text and f"{table.num_rows - half:,d}" in text  # rows per file
+
+
+@pytest.mark.chapter
 def test_report_of_a_network_html_and_pdf(network, tmp_path):
     out = tmp_path / "network.html"
     result = squeal("report", *network_args(network), "--title", "Three curves", "--out", out,

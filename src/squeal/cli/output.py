@@ -51,8 +51,9 @@ def is_simulated(passes) -> bool:
 def site_name(passes) -> str:
     """The name a one-site figure or report gives a site read from files: the passes path as
     given (the first of several, with how many more)."""
-    paths = [passes] if isinstance(passes, (str, bytes)) or not hasattr(passes, "__iter__") \
-        else list(passes)
+    from squeal.io.inputs import specs_of
+
+    paths = list(specs_of(passes))  # an InputPaths is text, the paths joined: not one path
     first = str(paths[0]) if paths else "?"
     return first if len(paths) <= 1 else f"{first} and {len(paths) - 1} more"
 
