@@ -280,6 +280,21 @@ def test_several_passes_files_patterns_and_folders_are_one_site(tmp_path, run):
             in error_line(run("days", "--passes", "x", "--weather", weather)))
 
 
+def test_weather_patterns_are_expanded_and_checked_like_passes(tmp_path, run):
+    passes = write(tmp_path, "p.csv", PASSES)
+    for i, day in ((1, "2019-03-01,50"), (2, "2019-03-02,60")):
+        write(tmp_path, f"w{i}.csv", f"date,rh_percent\n{day}\n")
+    assert days_of(run("days", "--passes", passes, "--weather", "w*.csv")) == [
+        "2019-03-01,2,1,50,25", "2019-03-02,1,0,60,40"]
+    assert "w9*.csv: no weather file matches this pattern" in error_line(
+        run("days", "--passes", passes, "--weather", "w9*.csv"))
+    assert "--out w2.csv" in error_line(
+        run("days", "--passes", passes, "--weather", "w*.csv", "--out", "w2.csv"))
+    assert (tmp_path / "w2.csv").read_text() == "date,rh_percent\n2019-03-02,60\n"
+    assert "the same weather file as w1.csv" in error_line(
+        run("days", "--passes", passes, "--weather", "w1.csv", "w*.csv"))
+
+
 def test_chance_repeats_of_whole_second_stamps_fit_in_strict_mode(tmp_path, run):
     # Whole-second time stamps of axles 0.45 s apart: pairs of rows coincide by chance.
     rng = np.random.default_rng(3)

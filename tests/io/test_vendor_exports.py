@@ -140,6 +140,10 @@ def test_perth_export_with_a_level_threshold_and_bom_files(exports, monkeypatch,
     assert status == 0, err
     _assert_same(out, _perth_by_pandas(folder), ["n_passes", "n_squeal", "mean_speed_kmh",
                                                  "rh_percent"])
+    # the monthly files as data/README.md names them: a pattern, as --passes takes one
+    assert _squeal(monkeypatch, capsys, "days", "--passes", folder / "passes.csv",
+                   "--passes-format", folder / "passes_format.toml", "--weather",
+                   folder / "bom" / "*.csv", "--tz", "Australia/Perth") == (status, out, err)
     status, out, err = _squeal(
         monkeypatch, capsys, "fit", "--passes", folder / "passes.csv", "--passes-format",
         folder / "passes_format.toml", "--weather", *bom, "--tz", "Australia/Perth", "--json")

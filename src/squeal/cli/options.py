@@ -152,7 +152,8 @@ def add_site_input_arguments(p) -> None:
                         "folders of them or patterns such as 'exports/*.csv', read as one site "
                         "in order")
     p.add_argument("--weather", required=True, nargs="+", action="extend", metavar="PATH",
-                   help="weather file(s): daily, sub-daily, or BoM formats (detected)")
+                   help="weather file(s) or patterns such as 'bom/*.csv': daily, sub-daily, "
+                        "or BoM formats (detected)")
     p.add_argument("--tz", type=zone, metavar="ZONE",
                    help="the site's time zone, e.g. Australia/Adelaide (days are local days)")
     p.add_argument("--lenient", action="store_true",
@@ -272,7 +273,11 @@ def check_site_outputs(args, outputs, extra_inputs=()) -> None:
         passes = expand_paths(args.passes)
     except SquealError:
         passes = [Path(p) for p in specs_of(args.passes)]  # the reader says what is wrong
-    inputs = ([("--passes", p) for p in passes] + [("--weather", w) for w in args.weather]
+    try:
+        weather = expand_paths(args.weather, "weather", suffixes=None)
+    except SquealError:
+        weather = [Path(p) for p in specs_of(args.weather)]
+    inputs = ([("--passes", p) for p in passes] + [("--weather", w) for w in weather]
               + [(f"--{k.replace('_', '-')}", f) for k in ("passes_format", "weather_format")
                  if (f := getattr(args, k, None)) is not None]
               + list(extra_inputs))

@@ -368,8 +368,7 @@ def load_site(passes_path, weather_path, tz: str | None = None, lenient: bool = 
     -------
     SiteData
     """
-    weather_paths = ([weather_path] if isinstance(weather_path, (str, Path))
-                     else list(weather_path))
+    weather_paths = expand_paths(weather_path, "weather", suffixes=None)  # patterns too
     reading = reading or ReadOptions()
     passes_files = expand_paths(passes_path)
     manifest.verify_inputs(passes_files, weather_paths)  # one campaign; each reader checks too

@@ -61,8 +61,10 @@ def _folder_files(folder: Path, suffixes) -> list[Path]:
 
 
 def expand_paths(paths, what: str = "passes",
-                 suffixes: tuple[str, ...] = PASSES_SUFFIXES) -> list[Path]:
-    """The files named by ``paths`` (see the module doc), in order; each file once."""
+                 suffixes: tuple[str, ...] | None = PASSES_SUFFIXES) -> list[Path]:
+    """The files named by ``paths`` (see the module doc), in order; each file once. With
+    ``suffixes`` None a folder is not searched but given to the reader as it is (one site's
+    weather: the reader says it is not a file)."""
     out: list[Path] = []
     for spec in specs_of(paths):
         if _is_pattern(spec):
@@ -70,7 +72,7 @@ def expand_paths(paths, what: str = "passes",
             files = [Path(p) for p in found if not Path(p).is_dir()]
             if not files:
                 raise InputError(spec, f"no {what} file matches this pattern")
-        elif os.path.isdir(spec):
+        elif suffixes is not None and os.path.isdir(spec):
             files = _folder_files(Path(spec), suffixes)
             if not files:
                 raise InputError(spec, f"no {what} file ({', '.join(suffixes)}) in this folder")
