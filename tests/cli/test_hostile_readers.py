@@ -234,6 +234,31 @@ def test_a_passes_file_with_two_sites_is_refused_without_by_site(tmp_path, run):
         error_line(run("days", "--passes", "p.csv", "--weather", weather))
 
 
+def test_a_second_site_in_another_file_is_refused_too(tmp_path, run):
+    header = "site,timestamp,speed_kmh,squeal\n"
+    write(tmp_path, "a.csv", header + "A,2019-03-01T09:00:00+10:00,30,0\n")
+    write(tmp_path, "b.csv", header + "B,2019-03-01T10:00:00+10:00,20,1\n")
+    weather = write(tmp_path, "w.csv", WEATHER)
+    assert "b.csv:2: column site: a second site 'B' (a.csv:2 has 'A'): give --by site" in \
+        error_line(run("days", "--passes", "a.csv", "b.csv", "--weather", weather))
+    pq.write_table(pa.table({"timestamp": ["2019-03-02T09:00:00+10:00"], "speed_kmh": [3.0],
+                             "squeal": [0], "site": ["B"]}), tmp_path / "c.parquet")
+    assert "c.parquet: row 1: column site: a second site 'B' (a.csv:2 has 'A')" in \
+        error_line(run("days", "--passes", "a.csv", "c.parquet", "--weather", weather))
+    assert "a.csv:2: column site: a second site 'A' (c.parquet row 1 has 'B')" in \
+        error_line(run("days", "--passes", "c.parquet", "a.csv", "--weather", weather))
+    two = [write(tmp_path, f"w{i}.csv", f"site,date,rh_percent\n{s},2019-03-0{i},50\n")
+           for i, s in ((1, "A"), (2, "B"))]
+    plain = write(tmp_path, "p.csv", PASSES)  # no site column
+    assert "w2.csv:2: column site: a second site 'B' (w1.csv:2 has 'A')" in error_line(
+        run("days", "--passes", plain, "--weather", *two))
+    # the weather of another site than the passes name
+    assert "w2.csv:2: column site: a second site 'B' (a.csv:2 has 'A')" in error_line(
+        run("days", "--passes", "a.csv", "--weather", two[1]))
+    status, out, _ = run("days", "--passes", "a.csv", "--weather", two[0])
+    assert status == 0 and out.splitlines()[1:] == ["2019-03-01,1,0,50,30"]
+
+
 def test_several_passes_files_patterns_and_folders_are_one_site(tmp_path, run):
     (tmp_path / "x").mkdir()
     lines = PASSES.splitlines()
@@ -253,6 +278,21 @@ def test_several_passes_files_patterns_and_folders_are_one_site(tmp_path, run):
     write(tmp_path, "x/c.csv", "\n".join(lines[:1] + lines[2:3]) + "\n")  # a row of a.csv
     assert ("x/c.csv:2: equal in every field to x/a.csv line 3: the same pass in two files"
             in error_line(run("days", "--passes", "x", "--weather", weather)))
+
+
+def test_weather_patterns_are_expanded_and_checked_like_passes(tmp_path, run):
+    passes = write(tmp_path, "p.csv", PASSES)
+    for i, day in ((1, "2019-03-01,50"), (2, "2019-03-02,60")):
+        write(tmp_path, f"w{i}.csv", f"date,rh_percent\n{day}\n")
+    assert days_of(run("days", "--passes", passes, "--weather", "w*.csv")) == [
+        "2019-03-01,2,1,50,25", "2019-03-02,1,0,60,40"]
+    assert "w9*.csv: no weather file matches this pattern" in error_line(
+        run("days", "--passes", passes, "--weather", "w9*.csv"))
+    assert "--out w2.csv" in error_line(
+        run("days", "--passes", passes, "--weather", "w*.csv", "--out", "w2.csv"))
+    assert (tmp_path / "w2.csv").read_text() == "date,rh_percent\n2019-03-02,60\n"
+    assert "the same weather file as w1.csv" in error_line(
+        run("days", "--passes", passes, "--weather", "w1.csv", "w*.csv"))
 
 
 def test_chance_repeats_of_whole_second_stamps_fit_in_strict_mode(tmp_path, run):
@@ -307,6 +347,34 @@ def test_a_format_file_that_is_a_fifo_is_refused_without_waiting(tmp_path, run):
     os.mkfifo(tmp_path / "f.toml")
     assert "not a regular file" in error_line(
         run("days", "--passes", "p.csv", "--passes-format", "f.toml", "--weather", "w.csv"))
+
+
+@pytest.mark.parametrize("extra", [["--by", "site"], ["--sites", "s.csv", "--by", "site"],
+                                   ["--engine", "duckdb"]])
+def test_a_vendor_network_export_is_refused_with_what_to_do(tmp_path, run, extra):
+    (tmp_path / "N" / "site=A").mkdir(parents=True)
+    write(tmp_path, "N/site=A/p.csv", "Date,V,S\n2019-03-01,3,No\n")
+    write(tmp_path, "f.toml", 'timestamp = "Date"\nspeed_kmh = "V"\nsqueal = "S"\n'
+          'squeal_true = ["Yes"]\nsqueal_false = ["No"]\nsite = "Site"\n')
+    write(tmp_path, "s.csv", "site,tz\nA,UTC\n")
+    line = error_line(run("days", "--passes", "N", "--passes-format", "f.toml", "--weather",
+                          write(tmp_path, "w.csv", WEATHER), *extra))
+    assert line.endswith("--passes-format reads one site's files; it does not combine with "
+                         "--by site, --engine duckdb/dask, --sites or a folder of site=<id> "
+                         "folders: read each site's export on its own (a network is read "
+                         "from the plain layout, data/README.md section 3)")
+
+
+def test_a_second_site_under_a_format_file_says_one_site_at_a_time(tmp_path, run):
+    write(tmp_path, "all.csv", "Site,Date,V,S\nA,2019-03-01,3,No\nB,2019-03-01,4,Yes\n")
+    write(tmp_path, "f.toml", 'timestamp = "Date"\ntimestamp_format = "%Y-%m-%d"\n'
+          'speed_kmh = "V"\nsqueal = "S"\nsqueal_true = ["Yes"]\nsqueal_false = ["No"]\n'
+          'site = "Site"\n')
+    line = error_line(run("days", "--passes", "all.csv", "--passes-format", "f.toml",
+                          "--weather", write(tmp_path, "w.csv", WEATHER), "--tz", "UTC"))
+    assert "all.csv:3: column Site: a second site 'B' (line 2 has 'A'): a format file's " \
+           "layout is read one site at a time: give one site's rows" in line
+    assert "--by site" not in line  # which would refuse the format file
 
 
 def test_squeal_values_and_levels_from_a_format(tmp_path, run):
