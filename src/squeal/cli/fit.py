@@ -26,9 +26,12 @@ def add_fit(subparsers) -> None:
     options.add_site_input_arguments(p)
     options.add_network_arguments(p)
     options.add_bin_width_argument(p)
-    p.add_argument("--method", choices=("bins", "mle"), default="bins",
+    p.add_argument("--method", choices=("bins", "mle", "passes"), default="bins",
                    help="bins: least squares of the bin means (the paper's); mle: binomial "
-                        "probit maximum likelihood on the daily counts (default: %(default)s)")
+                        "probit maximum likelihood on the daily counts; passes: the speed "
+                        "threshold V*(H) = sqrt2 sigma_V (alpha + beta mu(H)) fitted to each "
+                        "pass's speed (one site's file; blocks of days, trains kept whole) "
+                        "(default: %(default)s)")
     options.add_mu_line_arguments(p)
     options.add_interval_argument(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -53,6 +56,8 @@ def analyse_site(args, methods, holdout_from=None):
 
 
 def run_fit(args) -> int:
+    if args.method == "passes":
+        return run_fit_passes(args)
     if options.network_mode(args):
         return sites.run_fit_network(args)
     result = analyse_site(args, (args.method,), args.holdout_from)[args.method]
@@ -60,4 +65,33 @@ def run_fit(args) -> int:
         output.write_fit_plot(result, args.plot, output.site_name(args.passes),
                               synthetic=output.is_simulated(options.passes_input(args)))
     print(result.to_json() if args.json else result.summary())
+    return 0
+
+
+def run_fit_passes(args) -> int:
+    """``squeal fit --method passes``: :func:`squeal.stats.passfit.fit_site_passes` on one
+    site."""
+    from squeal.errors import SquealError
+    from squeal.stats import passfit
+
+    if options.network_mode(args):
+        raise SquealError("fit: --method passes reads one site's passes file; --by site, "
+                          "--engine duckdb/dask, --sites and a passes folder are for the bins "
+                          "and mle fits")
+    for given, name in ((args.plot, "--plot"), (args.holdout_from, "--holdout-from")):
+        if given is not None:
+            raise SquealError(f"fit: {name} is for the bins and mle fits, not --method passes")
+    options.check_site_options(args, [("--rejects", args.rejects)])
+    fit, account = passfit.fit_site_passes(
+        args.passes, args.weather, tz=args.tz, lenient=args.lenient, rejects_path=args.rejects,
+        max_speed_kmh=args.max_speed_kmh, mu_intercept=args.mu0,
+        mu_slope_per_rh_percent=args.mu1, interval=args.interval)
+    if args.json:
+        out = fit.as_dict()
+        out.update(account)
+        output.print_report(True, out, [], False)
+    else:
+        print(f"passes read: {account['n_passes_read']:,}; on days without weather: "
+              f"{account['n_passes_without_weather']:,}")
+        print(fit.summary())
     return 0

@@ -32,18 +32,51 @@ def add_simulate(subparsers) -> None:
     p.add_argument("--weather", choices=("daily", "half-hourly"), default="daily",
                    help="daily means, or half-hourly values with a diurnal cycle "
                         "(default: %(default)s)")
+    p.add_argument("--speed-per", choices=("axle", "train"), default="axle",
+                   help="train: one speed per train (drawn from the site's speed law), its "
+                        "axles scattered about it by --within-train-sd-kmh; axle: every axle "
+                        "pass's speed drawn on its own. Either way the speeds over passes "
+                        "follow the same law (default: %(default)s)")
+    p.add_argument("--within-train-sd-kmh", type=options.non_negative_float, default=2.0,
+                   metavar="KMH",
+                   help="with --speed-per train: the spread of a train's axle speeds about "
+                        "its own [km/h] (an assumption; default: %(default)s)")
+    p.add_argument("--train-propensity-sd", type=options.non_negative_float, default=0.0,
+                   metavar="SD",
+                   help="with --speed-per train: sd of a train's squeal propensity, a shift of "
+                        "the erf argument of eq (16) shared by its axles (wheel condition; an "
+                        "assumption, off by default: %(default)s)")
     sites.add_simulate_network_arguments(p)
     p.set_defaults(func=run_simulate)
+
+
+def campaign_design(args):
+    """The generator's design of the speed options (refused where they do not apply)."""
+    from squeal.studies import synthetic
+
+    if args.speed_per == "axle" and (args.within_train_sd_kmh != 2.0
+                                     or args.train_propensity_sd != 0.0):
+        raise SquealError("simulate: --within-train-sd-kmh and --train-propensity-sd need "
+                          "--speed-per train")
+    try:
+        design = synthetic.CampaignDesign(speed_per=args.speed_per,
+                                          within_train_sd_kmh=args.within_train_sd_kmh,
+                                          train_propensity_sd=args.train_propensity_sd)
+        synthetic.train_speed_scales(design)
+    except ValueError as err:
+        raise SquealError(f"simulate: {err}") from None
+    return design
 
 
 def run_simulate(args) -> int:
     from squeal.studies import campaign_files, synthetic
 
+    args.design = campaign_design(args)
     if args.sites is not None:
         return sites.run_simulate_network(args)
     out = options.check_campaign_output(args)
     campaign_files.write_campaign_check(out, args.force)  # refuse before simulating
-    campaign = synthetic.simulate_campaign(seed=args.seed, years=args.years)
+    campaign = synthetic.simulate_campaign(seed=args.seed, years=args.years, design=args.design)
     try:
         paths = campaign_files.write_campaign(campaign, out, format=args.format,
                                          weather=args.weather, force=args.force)

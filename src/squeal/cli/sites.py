@@ -198,7 +198,8 @@ def run_simulate_network(args) -> int:
     synthetic_network.simulate_network_check(out, args.force)  # refuse before simulating
     try:
         paths = synthetic_network.simulate_network(out, n_sites=args.sites, seed=args.seed,
-                                         years=args.years, force=args.force)
+                                                   years=args.years, force=args.force,
+                                                   base=getattr(args, "design", None))
     except OSError as err:
         raise SquealError(f"{args.out}: cannot write: {err.strerror or err}") from None
     for path in paths.values():

@@ -119,7 +119,7 @@ def write_campaign(campaign: synthetic.Campaign, out_dir, format: str = "parquet
             "seed": None if campaign.seed is None else int(campaign.seed),
             "years": campaign.years, "n_days": int(len(campaign.weather)),
             "format": format, "weather": weather, "package_version": __version__,
-            "files": files,
+            **synthetic.speed_manifest(campaign.design), "files": files,
         }
         with (tmp / manifest.TRUTH_NAME).open("w", encoding="utf-8") as f:
             f.write(json.dumps(truth, indent=2, sort_keys=True, allow_nan=False) + "\n")

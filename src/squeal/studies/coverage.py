@@ -305,3 +305,66 @@ def calibration_table(table: pd.DataFrame, years: float) -> pd.DataFrame:
     frame = pd.DataFrame.from_dict(rows, orient="index")
     frame.index.names = ["site", "method", "interval"]
     return frame.groupby(level=["method", "interval"]).mean()
+
+
+#: The committed results of ``benchmarks/bench_passfit.py`` (one row per campaign and fit).
+PASSES_RESULTS_CSV = ("benchmarks", "results", "passfit.csv")
+
+
+def load_passes_results(path=None) -> pd.DataFrame:
+    """The committed pass-level fit study (:data:`PASSES_RESULTS_CSV`, or ``path``)."""
+    from squeal import paths
+
+    return pd.read_csv(path or paths.ROOT.joinpath(*PASSES_RESULTS_CSV))
+
+
+def passes_coverage_table(study: pd.DataFrame, confidence: float = jackknife.CONFIDENCE
+                          ) -> pd.DataFrame:
+    """Score a pass-level study (``benchmarks/bench_passfit.py``): per (method, interval),
+    ``n_campaigns``, the coverage of the target and of the generating value for alpha and
+    beta with Monte Carlo standard errors sqrt(p (1 - p) / N), the mean estimate minus the
+    target (``*_bias``) and its Monte Carlo standard error, the spread of the estimates, the
+    median standard error, and the share of campaigns whose estimate lies within 3 of its own
+    standard errors of the generating value (``*_within_3se``)."""
+    out = {}
+    for key, g in study.groupby(["method", "interval"], sort=False):
+        n = len(g)
+        row = {"n_campaigns": n}
+        for name in ("alpha", "beta"):
+            for ref, label in ((g[f"target_{name}"], "coverage"),
+                               (g[f"generating_{name}"], "coverage_generating")):
+                p = float(((g[f"{name}_lo"] <= ref) & (ref <= g[f"{name}_hi"])).mean())
+                row[f"{name}_{label}"] = p
+                row[f"{name}_{label}_mc_se"] = math.sqrt(p * (1.0 - p) / n)
+            row[f"{name}_bias"] = float((g[name] - g[f"target_{name}"]).mean())
+            row[f"{name}_bias_mc_se"] = float(g[name].std() / math.sqrt(n))
+            row[f"{name}_sd"] = float(g[name].std())
+            row[f"{name}_se_median"] = float(g[f"{name}_se"].median())
+            row[f"{name}_within_3se"] = float(
+                (np.abs(g[name] - g[f"generating_{name}"]) <= 3 * g[f"{name}_se"]).mean())
+        row["groups_median"] = float(g["groups"].median())
+        row["block_days_median"] = float(g["block_days"].median())
+        out[key] = row
+    frame = pd.DataFrame.from_dict(out, orient="index")
+    frame.index = pd.MultiIndex.from_tuples(list(out), names=["method", "interval"])
+    return frame.astype({"n_campaigns": int})
+
+
+def width_ratio_summary(study: pd.DataFrame, reference: str = "mle",
+                        name: str = "beta") -> pd.DataFrame:
+    """Per interval kind of the pass-level fit, the ratio of the ``reference`` daily fit's
+    interval width of ``name`` to the pass-level fit's on the same campaign [-]: its median,
+    5 % and 95 % quantiles, and the share of campaigns with a ratio of at least 3."""
+    width = (study[f"{name}_hi"] - study[f"{name}_lo"]).to_numpy()
+    ref = study[study["method"] == reference].set_index("seed")
+    ref_width = (ref[f"{name}_hi"] - ref[f"{name}_lo"])
+    rows = {}
+    for interval, g in study[study["method"] == "passes"].groupby("interval", sort=False):
+        ratio = ref_width.reindex(g["seed"]).to_numpy() / width[g.index]
+        rows[interval] = {"n_campaigns": len(g), "ratio_median": float(np.median(ratio)),
+                          "ratio_p05": float(np.quantile(ratio, 0.05)),
+                          "ratio_p95": float(np.quantile(ratio, 0.95)),
+                          "share_at_least_3": float(np.mean(ratio >= 3.0))}
+    frame = pd.DataFrame.from_dict(rows, orient="index")
+    frame.index.name = "interval"
+    return frame

@@ -102,13 +102,15 @@ def simulate_network_check(out: Path, force: bool) -> None:
 
 def simulate_network(out_dir, n_sites: int = 3, seed: int = 0, years: float = 3.0,
                      network: NetworkDesign | None = None, n_days: int | None = None,
-                     progress: bool | None = None, force: bool = False) -> dict[str, Path]:
+                     progress: bool | None = None, force: bool = False,
+                     base: synthetic.CampaignDesign | None = None) -> dict[str, Path]:
     """Write a SYNTHETIC network in the layout of the module docstring.
 
     Each site is simulated pass by pass (:func:`squeal.studies.synthetic.simulate_campaign`) with
     its
-    own seed, zone, traffic, alpha and beta (:func:`network_sites`), and written one Parquet
-    file per site and local calendar year. The same arguments give byte-identical files. The
+    own seed, zone, traffic, alpha and beta (:func:`network_sites`; everything else, the speed
+    mode included, from ``base``), and written one Parquet file per site and local calendar
+    year. The same arguments give byte-identical files. The
     folder is whole or absent (built in a sibling temporary folder,
     :func:`squeal.io.safeio.atomic_directory`); ``truth.json`` holds each site's truth and a
     ``manifest`` (seed, sites, package version, each file's rows and SHA-256) that
@@ -126,7 +128,7 @@ def simulate_network(out_dir, n_sites: int = 3, seed: int = 0, years: float = 3.
     out = Path(out_dir)
     simulate_network_check(Path(os.path.realpath(out)), force)
     network = network or NetworkDesign()
-    sites = network_sites(n_sites, seed, network)
+    sites = network_sites(n_sites, seed, network, base)
     with safeio.atomic_directory(out) as tmp:
         passes_dir = tmp / "passes"
         sites_rows, weather_parts, truths, files = [], [], [], {}
@@ -179,7 +181,8 @@ def simulate_network(out_dir, n_sites: int = 3, seed: int = 0, years: float = 3.
             "seed": int(seed), "n_sites": int(n_sites), "years": years, "n_days": n_days,
             "network_design": asdict(network), "sites": truths,
             "manifest": {"seed": int(seed), "n_sites": int(n_sites), "years": years,
-                         "n_days": n_days, "package_version": __version__, "files": files},
+                         "n_days": n_days, "package_version": __version__,
+                         **synthetic.speed_manifest(sites[0][2]), "files": files},
         }
         (tmp / manifest.TRUTH_NAME).write_text(
             json.dumps(truth, indent=2, sort_keys=True, allow_nan=False) + "\n")

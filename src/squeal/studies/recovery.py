@@ -28,7 +28,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pandas as pd
 from scipy import stats
-from scipy.special import expit, logit
+from scipy.special import expit, logit, ndtr
 
 from squeal import models, results
 from squeal.cache import memo
@@ -335,9 +335,12 @@ def expected_daily_probability(design: synthetic.CampaignDesign, n_days: int,
                                        or synthetic.squeal_probability_per_pass)
 
 
-@functools.lru_cache(maxsize=64)
-def _expected_daily_probability(design: synthetic.CampaignDesign, n_days: int, n_nodes: int,
-                                probability_per_pass):
+def _day_nodes(design: synthetic.CampaignDesign, n_days: int, n_nodes: int):
+    """The generator's days as quadrature nodes (:func:`expected_daily_probability`): per
+    calendar day of year and Gauss-Hermite node of the humidity anomaly, RH [%] (days of year,
+    nodes), the days of the campaign on each day of year, the nodes' normal quadrature
+    (nodes, weights summing to 1), the rain probability of each day of year and the sd of the
+    normal friction scatter terms."""
     dates = synthetic.campaign_dates(design, int(n_days))
     climate = design.climate
     # The days of a year share their season: one row per calendar day of year, weighted.
@@ -353,6 +356,14 @@ def _expected_daily_probability(design: synthetic.CampaignDesign, n_days: int, n
     normal_sd = math.sqrt(design.contamination_sd**2 + design.rail_temperature_sd**2
                           + design.traffic_mix_sd**2)
     rh = 100.0 * expit(logit(seasonal)[:, None] + climate.anomaly_sd_logit * nodes[None, :])
+    return rh, days_each, (nodes, node_weights), p_rain, normal_sd
+
+
+@functools.lru_cache(maxsize=64)
+def _expected_daily_probability(design: synthetic.CampaignDesign, n_days: int, n_nodes: int,
+                                probability_per_pass):
+    rh, days_each, (nodes, node_weights), p_rain, normal_sd = _day_nodes(design, n_days,
+                                                                         n_nodes)
     mu = models.friction_from_humidity(rh, design.mu_intercept, design.mu_slope_per_rh_percent)
     probability = np.zeros_like(rh)
     for rained, p_state in ((1.0, p_rain), (0.0, 1.0 - p_rain)):
@@ -428,6 +439,89 @@ def closed_form_target(design: synthetic.CampaignDesign, n_days: int, method: st
     return float(theta[0]), float(theta[1])
 
 
+#: The blur of the threshold is sampled at this many speeds per width in
+#: :func:`passes_target` [-], over this many widths either side of the threshold.
+PASSES_TARGET_STEPS_PER_WIDTH = 3
+PASSES_TARGET_WIDTHS = 9.0
+#: Gauss-Hermite nodes of the humidity anomaly in :func:`passes_target` (24 give the same
+#: target to 1e-14).
+PASSES_TARGET_NODES = 12
+
+#: How :func:`passes_target` defines the pass-level fit's target (recorded in ``truth.json``).
+PASSES_TARGET_DEFINITION = (
+    "large-campaign limit of the pass-level fit: the alpha, beta of the probit of squeal on "
+    "speed and humidity (its midpoint V*(H)) that the fit converges to on the generator's "
+    "passes, by quadrature over its days and speed law (squeal.studies.recovery.passes_target)")
+
+
+def passes_target(design: synthetic.CampaignDesign, n_days: int,
+                  n_nodes: int = PASSES_TARGET_NODES) -> tuple[float, float]:
+    """(alpha, beta) that the pass-level fit (:func:`squeal.stats.passfit.fit_passes`) of a
+    synthetic campaign of ``n_days`` converges to as its sampling noise vanishes.
+
+    A pass of speed V on a day of humidity H squeals when V < V*(mu(H) + e) + sqrt2 sigma_V u,
+    e the day's friction scatter and u its train's propensity (0 unless the design has one).
+    The normal parts of e (contamination, rail temperature, traffic mix) and u make the probit
+    P(squeal | V, H) = Phi((alpha + beta (mu(H) + r) - V/(sqrt2 sigma_V)) / s) given the rain
+    term r, s^2 = beta^2 s_e^2 + s_u^2; the rain term (a two-point law whose probability
+    follows the season, as humidity does) mixes two such probits, which is not one probit, so
+    the fit's midpoint need not be the generating V*. The limit is the probit maximum
+    likelihood on these probabilities, weighted by the speed law's density (the site's
+    truncated law, which per train and per axle alike is the law of every pass) and by the
+    generator's days (:func:`expected_daily_probability`'s nodes), sampled over
+    :data:`PASSES_TARGET_WIDTHS` widths either side of each threshold (beyond, a pass's
+    contribution is below 1e-22). With no rain term it is the generating (alpha, beta)
+    exactly. The written speeds' 0.1 km/h resolution is left out.
+
+    >>> a, b = passes_target(synthetic.CampaignDesign(rain_friction_drop=0.0), 1096)
+    >>> round(a, 6), round(b, 6)
+    (1.19, -1.2)
+    """
+    rh, days_each, (nodes, node_weights), p_rain, normal_sd = _day_nodes(design, n_days,
+                                                                         n_nodes)
+    alpha, beta = design.alpha, design.beta
+    blur = math.sqrt(beta**2 * normal_sd**2 + design.train_propensity_sd**2)
+    if blur == 0.0:
+        raise SquealError("the generator's threshold has no normal blur (no friction scatter "
+                          "or propensity): the pass-level probit has no limit")
+    scale_v = fitting.SQRT2 * design.sd_speed_kmh
+    width = scale_v * blur  # of the threshold in km/h
+    mu = models.friction_from_humidity(rh, design.mu_intercept, design.mu_slope_per_rh_percent)
+    weight_day = (days_each[:, None] * node_weights[None, :] / days_each.sum()).ravel()
+    shifts = [(-design.rain_friction_drop * (1.0 - p_rain), p_rain),
+              (design.rain_friction_drop * p_rain, 1.0 - p_rain)]
+    centres = [(alpha + beta * (mu + r[:, None])).ravel() for r, _ in shifts]
+    lo, hi = np.minimum(*centres), np.maximum(*centres)
+    step = width / PASSES_TARGET_STEPS_PER_WIDTH
+    n_steps = int(np.ceil((np.max(hi - lo) * scale_v + 2 * PASSES_TARGET_WIDTHS * width)
+                          / step))
+    offsets = (np.arange(n_steps) + 0.5) * step
+    speed = scale_v * lo[:, None] - PASSES_TARGET_WIDTHS * width + offsets[None, :]
+    loc, scale = synthetic.truncated_normal_parameters(design.mean_speed_kmh,
+                                                       design.sd_speed_kmh)
+    density = np.where(speed > 0, models.standard_normal_pdf((speed - loc) / scale)
+                       / (scale * ndtr(loc / scale)), 0.0)
+    probability = np.zeros_like(speed)
+    for (_, p_state), centre in zip(shifts, centres, strict=True):
+        probability += np.repeat(p_state, rh.shape[1])[:, None] * ndtr(
+            (centre[:, None] - speed / scale_v) / blur)
+    weight = (weight_day[:, None] * density * step).ravel()
+    h = np.broadcast_to(rh.ravel()[:, None], speed.shape).ravel()
+    x = np.column_stack([np.ones_like(h), speed.ravel(), h])
+    keep = weight > 0
+    start = np.array([(alpha + beta * design.mu_intercept) * scale_v / width, -1.0 / width,
+                      beta * design.mu_slope_per_rh_percent * scale_v / width])
+    theta, last_step = probit.fisher_scoring(x[keep], weight[keep] / weight.sum(),
+                                             (weight * probability.ravel())[keep]
+                                             / weight.sum(), 0.0, start, None, 50,
+                                             tolerance=1e-12, merge=False)
+    if not last_step < 1e-10:
+        raise SquealError("the large-campaign limit of the pass-level fit did not converge")
+    c0, c_v, c_h = theta
+    beta_t = -c_h / (c_v * scale_v * design.mu_slope_per_rh_percent)
+    return float(-c0 / (c_v * scale_v) - beta_t * design.mu_intercept), float(beta_t)
+
+
 def _probit_limit(mu, weight, probability, kappa, start, iterations: int = 50) -> np.ndarray:
     """(alpha, beta) maximising sum w [p log P + (1 - p) log(1 - P)], P = Phi(sqrt2 (alpha +
     beta mu - kappa)): the probit MLE's limit on expected fractions ``probability``, by Fisher
@@ -484,7 +578,8 @@ def closed_form_targets(design: synthetic.CampaignDesign, n_days: int,
     ``{"mle": {"alpha", "beta"}, "bins": {"alpha", "beta", "bin_width_percent"},
     "mu_intercept", "mu_slope_per_rh_percent", "kappa", "n_days", "definition"}`` (eq (14)'s
     constants and the kappa the targets assume a fit uses); ``bins`` is None for a campaign
-    too short to have two bins of two days on average."""
+    too short to have two bins of two days on average. ``passes``: the pass-level fit's
+    target (:func:`passes_target`, with its own ``definition``), None where it has none."""
     out: dict = {"definition": TARGET_DEFINITION, "mu_intercept": design.mu_intercept,
                  "mu_slope_per_rh_percent": design.mu_slope_per_rh_percent,
                  "kappa": float(models.speed_ratio_kappa(design.mean_speed_kmh,
@@ -499,4 +594,10 @@ def closed_form_targets(design: synthetic.CampaignDesign, n_days: int,
         out[method] = {"alpha": round(a, 6), "beta": round(b, 6)}
     if out["bins"] is not None:
         out["bins"]["bin_width_percent"] = float(bin_width_percent)
+    try:
+        a, b = passes_target(design, n_days)
+        out["passes"] = {"alpha": round(a, 6), "beta": round(b, 6),
+                         "definition": PASSES_TARGET_DEFINITION}
+    except SquealError:  # a threshold without blur: no pass-level limit
+        out["passes"] = None
     return out

@@ -17,13 +17,18 @@ The generating model, per local calendar day d and axle pass i:
 3. Traffic: freight trains (Poisson number per day, locomotives of 6 axles, wagons of 4) and a few
    passenger railcars a week, about 2100 axle passes a day (the paper's figure). Trains arrive at
    uniform times of the local day; axles of a train pass 0.45 s apart.
-4. Speed V_i [km/h] of each axle pass: a normal law truncated at 0, whose mean and standard
-   deviation are the paper's 37.2 and 14.3 km/h. Speeds are drawn per axle pass, independently --
-   not one speed per train -- because the complex model treats the spread of V across passes as
-   the spread of the system damping (eq 13); see the datasheet for what that leaves out.
+4. Speed V_i [km/h] of each axle pass. Its law over passes is a normal law truncated at 0,
+   whose mean and standard deviation are the paper's 37.2 and 14.3 km/h, in both modes of
+   ``CampaignDesign.speed_per``: ``"axle"`` draws every axle pass's speed independently;
+   ``"train"`` draws one speed per train and lets its axles scatter about it by
+   ``within_train_sd_kmh`` (:func:`train_speed_scales`: a Gaussian copula, so the law of each
+   pass stays exactly the truncated normal law and the spread over passes stays 14.3 km/h).
+   Optionally (``train_propensity_sd`` > 0, off by default) a train also shifts the squeal
+   threshold of all its axles (wheel condition).
 5. Squeal: the complex model with S_crit = 0 (eqs 8, 12, 13, 16): pass i squeals iff
-   V_i / (sqrt 2 sigma_V) < alpha + beta mu_d, with sigma_V = 14.3 km/h, alpha = 1.19,
-   beta = -1.20. A squeal event gets a level 90 dB + an exponential excess; others have none.
+   V_i / (sqrt 2 sigma_V) < alpha + beta mu_d (+ u_t, the train's propensity, when on), with
+   sigma_V = 14.3 km/h, alpha = 1.19, beta = -1.20 and mu_d the friction of the day the train
+   started on. A squeal event gets a level 90 dB + an exponential excess; others have none.
 
 For a normal speed law this rule gives P = 1/2 [1 + erf(alpha + beta mu - kappa)]
 (:func:`squeal.models.squeal_probability_complex`). With the speed law truncated at 0 the exact
@@ -34,13 +39,15 @@ and 1 % higher at the wettest. A fit with the closed form absorbs that as a smal
 alpha and beta; the datasheet says so.
 
 :func:`simulate_campaign` makes the full pass-by-pass campaign; :func:`simulate_days` makes the
-per-day table directly (same days, RH, friction and pass counts for the same seed, with
-``n_squeal ~ Binomial(n_passes, P(mu_d))``), fast enough for recovery studies.
+per-day table directly (same days, RH, friction, pass counts and train speeds for the same
+seed; per axle, ``n_squeal ~ Binomial(n_passes, P(mu_d))``; per train, a binomial count per
+train given its speed, :func:`train_squeal_probability`), fast enough for recovery studies.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
@@ -52,9 +59,16 @@ from scipy.special import expit, logit, ndtr, ndtri
 from tqdm.auto import tqdm
 
 from squeal import models
+from squeal.models import SQRT2
 from squeal.paper import paper_value
 
 NS_PER_S = 10**9
+#: How the generator draws speeds (``CampaignDesign.speed_per``): one speed per train, its axles
+#: scattered about it, or every axle pass independently.
+SPEED_MODES = ("train", "axle")
+#: Gauss-Hermite nodes of the integral over a train's squeal propensity
+#: (:func:`squeal_probability_per_pass`).
+PROPENSITY_NODES = 24
 
 
 # --------------------------------------------------------------------------------------------
@@ -200,6 +214,10 @@ class CampaignDesign:
     passenger_trains_per_week: float = 3.0
     axles_per_passenger_train: int = 12
     axle_interval_s: float = 0.45
+    # speeds (assumptions): one per train or per axle pass, see SPEED_MODES
+    speed_per: str = "axle"
+    within_train_sd_kmh: float = 2.0
+    train_propensity_sd: float = 0.0
     # friction scatter (assumptions)
     contamination_sd: float = 0.02
     contamination_ar1: float = 0.9
@@ -212,6 +230,17 @@ class CampaignDesign:
     squeal_level_excess_mean_db: float = 6.0
     # humidity climate (assumptions, see HumidityClimate)
     climate: HumidityClimate = field(default_factory=HumidityClimate)
+
+    def __post_init__(self):
+        if self.speed_per not in SPEED_MODES:
+            raise ValueError(f"speed_per must be one of {', '.join(SPEED_MODES)}, "
+                             f"got {self.speed_per!r}")
+        if not (math.isfinite(self.within_train_sd_kmh) and self.within_train_sd_kmh >= 0):
+            raise ValueError("within_train_sd_kmh must be a finite number >= 0, got "
+                             f"{self.within_train_sd_kmh!r}")
+        if not (math.isfinite(self.train_propensity_sd) and self.train_propensity_sd >= 0):
+            raise ValueError("train_propensity_sd must be a finite number >= 0, got "
+                             f"{self.train_propensity_sd!r}")
 
     @property
     def model(self) -> models.SquealModel:
@@ -265,11 +294,113 @@ def squeal_probability_per_pass(mu, design: CampaignDesign = CampaignDesign()):
     >>> round(float(models.squeal_probability_vs_humidity(50.0)), 4)
     0.0401
     """
-    loc, scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)
     v_star = models.threshold_speed_kmh(mu, design.model)
+    if design.train_propensity_sd == 0.0:
+        return speed_law_cdf(v_star, design)
+    # a train's propensity u ~ N(0, s^2) moves its threshold by sqrt2 sigma_V u
+    nodes, weights = np.polynomial.hermite_e.hermegauss(PROPENSITY_NODES)
+    shift = SQRT2 * design.sd_speed_kmh * design.train_propensity_sd
+    return sum(w / weights.sum() * speed_law_cdf(v_star + shift * x, design)
+               for x, w in zip(nodes, weights, strict=True))
+
+
+def speed_law_cdf(speed_kmh, design: CampaignDesign = CampaignDesign()):
+    """F(v): the share of passes slower than ``speed_kmh`` under the site's speed law (normal,
+    truncated below at 0, with the design's mean and sd) [-]; 0 at and below 0 km/h.
+
+    >>> float(speed_law_cdf(0.0)), round(float(speed_law_cdf(37.2)), 3)
+    (0.0, 0.504)
+    """
+    loc, scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)
+    v = np.asarray(speed_kmh, dtype=float)
     f0 = ndtr((0.0 - loc) / scale)
-    p = (ndtr((v_star - loc) / scale) - f0) / (1.0 - f0)
-    return np.where(v_star > 0, p, 0.0)
+    p = (ndtr((v - loc) / scale) - f0) / (1.0 - f0)
+    return np.where(v > 0, p, 0.0)
+
+
+def train_speed_scales(design: CampaignDesign = CampaignDesign()) -> tuple[float, float]:
+    """(between, within): the spread of the speed law's parent normal between trains and
+    within a train [km/h], between^2 + within^2 = scale^2 (``speed_per="train"``).
+
+    A train draws a standard normal score z_t and each of its axles the score
+    z = (between z_t + within e) / scale, e ~ N(0, 1) its own; the axle's speed is the quantile
+    of the site's truncated law at Phi(z) (:func:`speed_of_score`). So every pass's score is
+    standard normal and its speed follows the site's law exactly (mean 37.2, sd 14.3 km/h over
+    passes, whatever the split), while the axles of a train differ by ``within_train_sd_kmh``
+    in the parent law's units (in km/h about as much for trains above 20 km/h, less for
+    slower ones, whose axles the truncation at 0 km/h squeezes together).
+
+    >>> [round(x, 3) for x in train_speed_scales()]
+    [14.469, 2.0]
+    """
+    _, scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)
+    within = float(design.within_train_sd_kmh)
+    if within >= scale:
+        raise ValueError(f"within_train_sd_kmh {within:g} must be less than the speed law's "
+                         f"parent scale {scale:.4g} km/h")
+    return math.sqrt(scale**2 - within**2), within
+
+
+def speed_of_score(z, design: CampaignDesign = CampaignDesign()):
+    """The speed [km/h] at quantile Phi(z) of the site's truncated speed law: F^-1(Phi(z)),
+    accurate in both tails (the inverse of :func:`score_of_speed`).
+
+    >>> round(float(speed_of_score(0.0)), 2), float(speed_of_score(-40.0))
+    (37.07, 0.0)
+    """
+    loc, scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)
+    z = np.asarray(z, dtype=float)
+    f0 = ndtr(-loc / scale)
+    with np.errstate(divide="ignore"):
+        parent = np.where(z > 0, -ndtri(ndtr(-z) * (1.0 - f0)), ndtri(f0 + ndtr(z) * (1.0 - f0)))
+    return np.maximum(loc + scale * parent, 0.0)
+
+
+def score_of_speed(speed_kmh, design: CampaignDesign = CampaignDesign()):
+    """Phi^-1(F(v)): the standard normal score of a speed under the site's truncated law
+    (-inf at and below 0 km/h; the inverse of :func:`speed_of_score`)."""
+    with np.errstate(divide="ignore"):
+        return ndtri(speed_law_cdf(speed_kmh, design))
+
+
+def train_squeal_probability(mu, score, propensity, design: CampaignDesign = CampaignDesign()):
+    """P(an axle of a train squeals | the train's score z_t, its propensity u_t, the day's
+    friction mu) under ``speed_per="train"`` (:func:`train_speed_scales`): the axle's score
+    (between z_t + within e)/scale must fall below the score of the train's threshold
+    V* + sqrt2 sigma_V u_t, so P = Phi((scale z* - between z_t) / within) (a step for
+    ``within`` 0)."""
+    _, scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)
+    between, within = train_speed_scales(design)
+    v_star = (models.threshold_speed_kmh(mu, design.model)
+              + SQRT2 * design.sd_speed_kmh * np.asarray(propensity, dtype=float))
+    z_star = score_of_speed(v_star, design)
+    margin = scale * z_star - between * np.asarray(score, dtype=float)
+    if within == 0.0:
+        return (margin > 0).astype(float)
+    with np.errstate(invalid="ignore"):
+        return np.where(np.isneginf(z_star), 0.0, ndtr(margin / within))
+
+
+def speed_law_text(design: CampaignDesign = CampaignDesign()) -> str:
+    """The speed law in words, as ``truth.json`` records it."""
+    law = "normal truncated below at 0 km/h"
+    if design.speed_per == "axle":
+        return law + ", drawn per axle pass"
+    text = (f"{law} over passes; one speed per train, its axles scattered about it by "
+            f"{design.within_train_sd_kmh:g} km/h (Gaussian copula)")
+    if design.train_propensity_sd > 0:
+        text += f"; a squeal propensity per train of sd {design.train_propensity_sd:g}"
+    return text
+
+
+def speed_manifest(design: CampaignDesign) -> dict:
+    """How the speeds were drawn, as a campaign's manifest records it: ``speed_per`` and, per
+    train, ``within_train_sd_kmh`` and ``train_propensity_sd``."""
+    out = {"speed_per": design.speed_per}
+    if design.speed_per == "train":
+        out.update(within_train_sd_kmh=design.within_train_sd_kmh,
+                   train_propensity_sd=design.train_propensity_sd)
+    return out
 
 
 def truth_parameters(design: CampaignDesign = CampaignDesign()) -> dict:
@@ -288,7 +419,12 @@ def truth_parameters(design: CampaignDesign = CampaignDesign()) -> dict:
         "mu_intercept": design.mu_intercept,
         "mu_slope_per_rh_percent": design.mu_slope_per_rh_percent,
         "s_crit": 0.0,
-        "speed_law": "normal truncated below at 0 km/h, drawn per axle pass",
+        "speed_law": speed_law_text(design),
+        "speed_per": design.speed_per,
+        "within_train_sd_kmh": (design.within_train_sd_kmh if design.speed_per == "train"
+                                else None),
+        "train_propensity_sd": (design.train_propensity_sd if design.speed_per == "train"
+                                else None),
         "mean_speed_kmh": design.mean_speed_kmh,
         "sd_speed_kmh": design.sd_speed_kmh,
         "speed_parent_loc_kmh": loc,
@@ -332,7 +468,8 @@ class Campaign:
 
 
 def _streams(seed: int) -> dict[str, np.random.Generator]:
-    names = ("weather", "friction", "traffic", "passes", "counts")
+    # a stream added at the end leaves the earlier ones as they were (SeedSequence children)
+    names = ("weather", "friction", "traffic", "passes", "counts", "train_speeds")
     children = np.random.SeedSequence(seed).spawn(len(names))
     return {n: np.random.default_rng(s) for n, s in zip(names, children, strict=True)}
 
@@ -389,9 +526,23 @@ def _train_axles(rng: np.random.Generator, n: int, design: CampaignDesign):
     return day, kind, np.where(kind, design.axles_per_passenger_train, freight_axles)
 
 
+def _train_scores(rng: np.random.Generator, n_trains: int, design: CampaignDesign):
+    """(score, propensity) of every train in drawing order (``speed_per="train"``): a standard
+    normal speed score (:func:`train_speed_scales`) and, only when ``train_propensity_sd`` > 0,
+    the squeal propensity u ~ N(0, train_propensity_sd^2) (else zeros, nothing drawn), from
+    the ``train_speeds`` stream, shared by :func:`simulate_campaign` and :func:`simulate_days`."""
+    score = rng.standard_normal(n_trains)
+    if design.train_propensity_sd > 0:
+        return score, rng.normal(0.0, design.train_propensity_sd, n_trains)
+    return score, np.zeros(n_trains)
+
+
 def _trains(rng: np.random.Generator, dates: pd.DatetimeIndex,
-            design: CampaignDesign) -> pd.DataFrame:
-    """Every train of the campaign: day, number of axles, start instant, direction."""
+            design: CampaignDesign, score_rng: np.random.Generator | None = None
+            ) -> pd.DataFrame:
+    """Every train of the campaign: day, number of axles, start instant, direction, and with
+    ``score_rng`` (the ``train_speeds`` stream) each train's speed score and propensity
+    (:func:`_train_scores`, drawn in the trains' drawing order)."""
     day, kind, axles = _train_axles(rng, len(dates), design)
     n_tr = day.size
     midnight = dates.tz_localize(design.tz)
@@ -407,6 +558,8 @@ def _trains(rng: np.random.Generator, dates: pd.DatetimeIndex,
         "start_ns": start_ns[day] + offset.astype(np.int64),
         "passenger": kind, "up": direction,
     })
+    if score_rng is not None:
+        trains["speed_score"], trains["propensity"] = _train_scores(score_rng, n_tr, design)
     return trains.sort_values(["start_ns", "day"], kind="stable").reset_index(drop=True)
 
 
@@ -474,7 +627,12 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
     streams = _streams(seed)
     dates = campaign_dates(design, n_days)
     days = _day_level(streams, dates, design)
-    trains = _trains(streams["traffic"], dates, design)
+    per_train = design.speed_per == "train"
+    if per_train:
+        between, within = train_speed_scales(design)
+        scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)[1]
+    trains = _trains(streams["traffic"], dates, design,
+                     streams["train_speeds"] if per_train else None)
     v_star = models.threshold_speed_kmh(days["mu"].to_numpy(), design.model)
 
     disable = None if progress is None else not progress
@@ -494,8 +652,16 @@ def simulate_campaign(seed: int = 0, years: float = 3, design: CampaignDesign | 
         day = tr["day"].to_numpy()[train_of]
         ts = (tr["start_ns"].to_numpy()[train_of]
               + np.rint(axle_id * design.axle_interval_s * NS_PER_S).astype(np.int64))
-        speed = _speed_kmh(rng, total, design)
-        squeal = speed < v_star[day]
+        if per_train:
+            z = (between * tr["speed_score"].to_numpy()[train_of]
+                 + within * rng.standard_normal(total)) / scale
+            speed = speed_of_score(z, design)
+            threshold = v_star[day] + (SQRT2 * design.sd_speed_kmh
+                                       * tr["propensity"].to_numpy()[train_of])
+        else:
+            speed = _speed_kmh(rng, total, design)
+            threshold = v_star[day]
+        squeal = speed < threshold
         level = np.full(total, np.nan)
         n_sq = int(squeal.sum())
         level[squeal] = np.round(design.squeal_threshold_db + rng.exponential(
@@ -526,9 +692,14 @@ def simulate_days(seed: int = 0, n_days: int = 1096, design: CampaignDesign | No
     """The per-day table of a synthetic campaign without simulating each pass.
 
     Same days, RH, friction and passes per day as :func:`simulate_campaign` with the same seed
-    and length; ``n_squeal ~ Binomial(n_passes, P(mu_d))`` with P from
-    :func:`squeal_probability_per_pass`, the exact distribution of the pass-by-pass count; the
-    day's mean speed is drawn from its normal approximation (mean 37.2 km/h, sd 14.3/sqrt n).
+    and length, and the exact distribution of the pass-by-pass count: per axle pass
+    (``speed_per="axle"``), ``n_squeal ~ Binomial(n_passes, P(mu_d))`` with P from
+    :func:`squeal_probability_per_pass`, and the day's mean speed drawn from its normal
+    approximation (mean 37.2 km/h, sd 14.3/sqrt n); per train, the same trains' speed scores
+    and propensities as the campaign's, each train's count ``Binomial(axles,
+    P(train))`` (:func:`train_squeal_probability`), and the day's mean speed the axle-weighted
+    mean of its trains' median axle speeds plus a normal within-train term (sd
+    within_train_sd_kmh / sqrt n; an approximation the fits do not use).
 
     Returns
     -------
@@ -549,9 +720,22 @@ def simulate_days(seed: int = 0, n_days: int = 1096, design: CampaignDesign | No
     day, _, axles = _train_axles(streams["traffic"], len(dates), design)
     n_passes = np.bincount(day, weights=axles, minlength=len(dates)).astype(np.int64)
     rng = streams["counts"]
-    n_squeal = rng.binomial(n_passes, days["p_squeal"])
-    se = design.sd_speed_kmh / np.sqrt(np.maximum(n_passes, 1))
-    mean_speed = design.mean_speed_kmh + se * rng.standard_normal(len(dates))
+    if design.speed_per == "axle":
+        n_squeal = rng.binomial(n_passes, days["p_squeal"])
+        se = design.sd_speed_kmh / np.sqrt(np.maximum(n_passes, 1))
+        mean_speed = design.mean_speed_kmh + se * rng.standard_normal(len(dates))
+    else:
+        score, propensity = _train_scores(streams["train_speeds"], day.size, design)
+        p_train = train_squeal_probability(days["mu"][day], score, propensity, design)
+        n_squeal = np.bincount(day, weights=rng.binomial(axles, p_train),
+                               minlength=len(dates))
+        between, within = train_speed_scales(design)
+        scale = truncated_normal_parameters(design.mean_speed_kmh, design.sd_speed_kmh)[1]
+        centre = speed_of_score(between / scale * score, design)  # a train's median axle
+        with np.errstate(invalid="ignore"):
+            mean_speed = (np.bincount(day, weights=axles * centre, minlength=len(dates))
+                          / n_passes + within / np.sqrt(np.maximum(n_passes, 1))
+                          * rng.standard_normal(len(dates)))
     kept = n_passes > 0
     return pd.DataFrame({
         "date": dates[kept], "n_passes": n_passes[kept],
