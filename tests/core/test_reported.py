@@ -263,6 +263,37 @@ def _speed_check(request):
     return speedthreshold.check_speed_threshold(v, squeal, h, 1.19, -1.20, 14.3)
 
 
+def _pass_fit(request):
+    from squeal.stats import passfit
+
+    design = synthetic.CampaignDesign(speed_per="train")
+    c = synthetic.simulate_campaign(seed=8, n_days=200, design=design, progress=False)
+    day = speedthreshold.local_day_of_timestamps(c.passes["timestamp"])
+    truth = {**c.truth, "targets": recovery.closed_form_targets(design, 200)}
+    return passfit.fit_passes(c.passes["speed_kmh"].to_numpy(), c.passes["squeal"].to_numpy(),
+                              day, speedthreshold.rh_of_each_pass(day, c.weather),
+                              c.passes["train_id"].to_numpy(), interval="month", truth=truth)
+
+
+def test_pass_fit(request):
+    from squeal.stats import passfit
+
+    fit = _pass_fit(request)
+    out = json.loads(fit.to_json())
+    assert list(out) == list(passfit.PassFit.json_keys())
+    table = fit.summary().tables[1].frame
+    assert list(table.index) == [f.heading for f in passfit.PASS_FIT_SUMMARY_FIELDS]
+    for i, f in enumerate(passfit.PASS_FIT_SUMMARY_FIELDS):
+        value = out[f.key]
+        assert table["value"].iloc[i] == results.format_value(value, f.fmt), f.key
+        assert value is not None or f.key in ("persistence_c", "persistence_phi"), f.key
+    frame = fit.summary().to_frame()
+    pd.testing.assert_frame_equal(frame, fit.to_frame())
+    assert frame.loc["beta", "estimate"] == out["beta"]
+    assert frame.loc["beta", "target"] == out["target"]["beta"]
+    assert out["synthetic_input"] and out["truth"]["speed_per"] == "train"
+
+
 def _rail_humidity(request):
     from squeal.studies import synthetic_station
 
@@ -303,6 +334,7 @@ BUILDERS = {
     "Comparison": lambda r: rivals.compare_rivals(synthetic.simulate_days(seed=5, n_days=200),
                                                   KAPPA, names=("complex", "constant")),
     "SpeedThresholdCheck": _speed_check,
+    "PassFit": _pass_fit,
     "RailHumidityStudy": _rail_humidity,
     "RecoverySummary": lambda r: recovery.recovery_summary(recovery.parameter_recovery(
         lambda seed: synthetic.simulate_days(seed=seed, n_days=120), 2, KAPPA, seed=2),

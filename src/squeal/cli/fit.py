@@ -69,10 +69,10 @@ def run_fit(args) -> int:
 
 
 def run_fit_passes(args) -> int:
-    """``squeal fit --method passes``: :func:`squeal.stats.passfit.fit_site_passes` on one
-    site."""
+    """``squeal fit --method passes``: :func:`squeal.analysis.sitepasses.fit_site_passes` on
+    one site."""
+    from squeal.analysis import sitepasses
     from squeal.errors import SquealError
-    from squeal.stats import passfit
 
     if options.network_mode(args):
         raise SquealError("fit: --method passes reads one site's passes file; --by site, "
@@ -82,7 +82,7 @@ def run_fit_passes(args) -> int:
         if given is not None:
             raise SquealError(f"fit: {name} is for the bins and mle fits, not --method passes")
     options.check_site_options(args, [("--rejects", args.rejects)])
-    fit, account = passfit.fit_site_passes(
+    fit, account = sitepasses.fit_site_passes(
         args.passes, args.weather, tz=args.tz, lenient=args.lenient, rejects_path=args.rejects,
         max_speed_kmh=args.max_speed_kmh, mu_intercept=args.mu0,
         mu_slope_per_rh_percent=args.mu1, interval=args.interval)

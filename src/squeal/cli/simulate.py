@@ -52,7 +52,7 @@ def add_simulate(subparsers) -> None:
 
 def campaign_design(args):
     """The generator's design of the speed options (refused where they do not apply)."""
-    from squeal.studies import synthetic
+    from squeal.studies import speedlaw, synthetic
 
     if args.speed_per == "axle" and (args.within_train_sd_kmh != 2.0
                                      or args.train_propensity_sd != 0.0):
@@ -62,7 +62,7 @@ def campaign_design(args):
         design = synthetic.CampaignDesign(speed_per=args.speed_per,
                                           within_train_sd_kmh=args.within_train_sd_kmh,
                                           train_propensity_sd=args.train_propensity_sd)
-        synthetic.train_speed_scales(design)
+        speedlaw.train_speed_scales(design)
     except ValueError as err:
         raise SquealError(f"simulate: {err}") from None
     return design

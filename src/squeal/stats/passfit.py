@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -218,8 +217,7 @@ class PassFit(Reported):
                  f"squeals (eqs 10-13), here {self.threshold_speed_kmh(0.0):.2f} km/h at 0 % RH "
                  f"and {self.threshold_speed_kmh(100.0):.2f} km/h at 100 % RH; sigma_V = "
                  f"{self.sd_speed_kmh:.2f} km/h and kappa = {self.kappa:.4f} (eq 15) from the "
-                 "same passes",
-                 f"intervals: {self.se_method}"]
+                 "same passes"]
         warnings = []
         if self.truth is not None:
             warnings.append(SYNTHETIC_NOTE)
@@ -278,11 +276,10 @@ PASS_FIT_FIELDS = (
     Field("n_passes_in_probit", "passes below the speed cap (the rest carry no weight)", ",d"),
     Field("speed_cap_kmh", "speed cap", ".1f", "km/h"),
 )
-PASS_FIT_SUMMARY_FIELDS = tuple({f.key: f for f in PASS_FIT_FIELDS}[k] for k in (
-    "corr_alpha_beta", "kappa", "mean_speed_kmh", "sd_speed_kmh", "v_star_at_0_kmh",
-    "v_star_at_100_kmh", "transition_width_kmh", "share_squeal_above", "confidence",
-    "n_blocks", "block_days", "n_days", "n_trains", "n_passes_fitted", "n_squeal",
-    "n_passes_in_probit"))
+#: The fields of the report's second table: all but those of its coefficient table.
+PASS_FIT_SUMMARY_FIELDS = tuple(f for f in PASS_FIT_FIELDS if f.key not in (
+    "alpha", "beta", "alpha_se", "beta_se", "alpha_ci", "beta_ci",
+    "alpha_se_independent_passes", "beta_se_independent_passes"))
 PassFit.FIELDS = PASS_FIT_FIELDS
 PassFit.PARTS = ("synthetic_input", "truth", "target")
 
@@ -634,85 +631,3 @@ def probability_of_squeal(fit: PassFit, speed_kmh, rh_percent):
     """The fitted probit P(squeal | V, H) of a pass [-]."""
     c0, c_v, c_h = fit.coefficients_probit
     return ndtr(c0 + c_v * np.asarray(speed_kmh, float) + c_h * np.asarray(rh_percent, float))
-
-
-# --------------------------------------------------------------------------------------------
-# A site's files
-# --------------------------------------------------------------------------------------------
-
-def train_keys(source, good: np.ndarray):
-    """Each good pass's ``train_id`` (as text) from the passes file, or None when the file has
-    no such column or a good pass has none (then each pass counts on its own day)."""
-    import pyarrow.parquet as pq
-
-    from squeal.io import tables
-
-    if "train_id" not in source.columns:
-        return None
-    if "train_id" in source.table.column_names:
-        column = tables.as_array(source.table["train_id"])
-    else:  # a Parquet file read for the required columns only
-        column = tables.as_array(pq.read_table(source.path, columns=["train_id"])["train_id"])
-    values = column.filter(good) if not good.all() else column
-    if values.null_count:
-        return None
-    keys = np.asarray(values.cast("string").to_numpy(zero_copy_only=False), dtype=object)
-    if np.any(keys == ""):
-        return None
-    return keys
-
-
-def fit_site_passes(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
-                    rejects_path=None, max_speed_kmh: float | None = None,
-                    mu_intercept: float = paper_value("mu_intercept"),
-                    mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-                    interval: str = "block") -> tuple[PassFit, dict]:
-    """Read a site's passes and weather (the checks of ``squeal days``) and fit alpha and beta
-    from the passes on days with humidity (:func:`fit_passes`). Returns the fit and the
-    account ``{"n_passes_read", "n_passes_without_weather"}``. A campaign of ``squeal
-    simulate`` (its ``truth.json`` beside the passes) is reported with its generating values
-    and target."""
-    from squeal.io import daytable, manifest, passes, tables, weather
-
-    options = {} if max_speed_kmh is None else {"max_speed_kmh": max_speed_kmh}
-    if interval not in INTERVALS:  # before reading: a typo costs no read
-        raise SquealError(f"unknown interval {interval!r}; choose one of {', '.join(INTERVALS)}")
-    weather_paths = ([weather_path] if isinstance(weather_path, (str, Path))
-                     else list(weather_path))
-    expected_rows = manifest.verify_inputs(passes_path, weather_paths)
-    arrays = passes.validated_passes(passes_path, tz, lenient, **options)
-    if expected_rows is not None and expected_rows != arrays.n_read:
-        raise SquealError(f"{passes_path}: {arrays.n_read} rows read but its campaign manifest "
-                          f"lists {expected_rows}")
-    humid = weather.read_weather(weather_paths, tz, lenient)
-    if rejects_path is not None:
-        rejected = tables.rejects_table(arrays.rejects)
-        daytable.write_rejects(pd.concat([rejected, humid.rejects], ignore_index=True),
-                               rejects_path)
-    dates = pd.DatetimeIndex(humid.days["date"]).normalize()
-    lookup = pd.Series(humid.days["rh_percent"].to_numpy(float),
-                       index=(dates - pd.Timestamp("1970-01-01")).days)
-    rh = lookup.reindex(np.asarray(arrays.day)).to_numpy(float)
-    has = np.isfinite(rh)
-    if not has.any():
-        raise SquealError(f"{passes_path}: no pass falls on a day with weather")
-    keys = train_keys(arrays.source, arrays.good)
-    truth = manifest.truth_beside(passes_path)
-    fit = fit_passes(arrays.speed_kmh[has], arrays.squeal[has], arrays.day[has], rh[has],
-                     None if keys is None else keys[has], mu_intercept,
-                     mu_slope_per_rh_percent, interval, truth=_truth_values(truth))
-    return fit, {"n_passes_read": int(arrays.n_read),
-                 "n_passes_without_weather": int((~has).sum())}
-
-
-#: The generating values of a simulated campaign reported beside the estimates.
-TRUTH_KEYS = ("alpha", "beta", "kappa", "mean_speed_kmh", "sd_speed_kmh", "speed_per",
-              "within_train_sd_kmh", "train_propensity_sd")
-
-
-def _truth_values(truth: dict | None) -> dict | None:
-    if truth is None:
-        return None
-    out = {k: truth.get(k) for k in TRUTH_KEYS}
-    out["targets"] = truth.get("targets") if isinstance(truth.get("targets"), dict) else None
-    return out

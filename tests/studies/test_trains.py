@@ -9,9 +9,9 @@ import json
 
 import numpy as np
 import pytest
-
-from squeal import recovery, synthetic
 from cli_runner import squeal
+
+from squeal.studies import recovery, speedlaw, synthetic
 
 AXLE = dataclasses.replace(synthetic.CampaignDesign(), speed_per="axle")
 TRAIN = dataclasses.replace(synthetic.CampaignDesign(), speed_per="train")
@@ -36,11 +36,12 @@ def test_the_axles_of_a_train_differ_only_by_the_within_train_spread(trains):
 def test_speeds_over_passes_follow_the_sites_law_whatever_the_mode():
     """The Gaussian copula keeps every pass's score standard normal: its speed follows the
     truncated law exactly (checked on the scores, where the draws are exact normals)."""
-    between, within = synthetic.train_speed_scales(TRAIN)
+    between, within = speedlaw.train_speed_scales(TRAIN)
     loc, scale = synthetic.truncated_normal_parameters(37.2, 14.3)
     assert between**2 + within**2 == pytest.approx(scale**2, rel=1e-12)
     z = np.linspace(-6, 6, 121)
-    assert np.allclose(synthetic.score_of_speed(synthetic.speed_of_score(z)), z, atol=1e-9)
+    back = speedlaw.score_of_speed(speedlaw.speed_of_score(z, TRAIN), TRAIN)
+    assert np.allclose(back, z, atol=1e-9)
     c = synthetic.simulate_campaign(seed=2, n_days=730, design=TRAIN, progress=False)
     v = c.passes["speed_kmh"].to_numpy()
     n_trains = c.passes["train_id"].nunique()  # about independent draws: one per train
@@ -59,14 +60,14 @@ def test_per_pass_probability_and_targets_do_not_depend_on_the_mode():
 def test_a_trains_squeal_probability_is_what_its_axles_show():
     """train_squeal_probability (simulate_days) against the axles simulate_campaign draws."""
     rng = np.random.default_rng(5)
-    between, within = synthetic.train_speed_scales(TRAIN)
+    between, within = speedlaw.train_speed_scales(TRAIN)
     scale = synthetic.truncated_normal_parameters(37.2, 14.3)[1]
     v_star = 12.0
     mu = (v_star / (np.sqrt(2) * 14.3) - TRAIN.alpha) / TRAIN.beta
     for z_train in (-2.0, -1.8, -1.6):
         z = (between * z_train + within * rng.standard_normal(200_000)) / scale
-        observed = np.mean(synthetic.speed_of_score(z, TRAIN) < v_star)
-        p = float(synthetic.train_squeal_probability(mu, z_train, 0.0, TRAIN))
+        observed = np.mean(speedlaw.speed_of_score(z, TRAIN) < v_star)
+        p = float(speedlaw.train_squeal_probability(mu, z_train, 0.0, TRAIN))
         assert abs(observed - p) < 4 * np.sqrt(p * (1 - p) / z.size) + 1e-9
 
 

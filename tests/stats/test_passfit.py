@@ -8,10 +8,12 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-
 from cli_runner import squeal
-from squeal import passfit, probability, recovery, speedthreshold, synthetic
+
+from squeal import models
 from squeal.errors import SquealError
+from squeal.stats import passfit, speedthreshold
+from squeal.studies import recovery, synthetic
 
 SD_SPEED = 14.3
 
@@ -27,7 +29,8 @@ def threshold_passes(seed: int, n_days: int = 300, per_day: int = 400, scatter: 
     train = np.repeat(np.arange(n_days * trains), per_day // trains)
     v_train = np.abs(rng.normal(37.2, SD_SPEED, n_days * trains))
     speed = np.maximum(v_train[train] + rng.normal(0, 1.0, train.size), 0.1)
-    v_star = probability.threshold_speed_kmh(mu_day, alpha, beta, SD_SPEED)
+    v_star = models.threshold_speed_kmh(mu_day, models.PAPER_MODEL.replace(
+        alpha=alpha, beta=beta, sd_speed_kmh=SD_SPEED))
     squeal_ = speed < v_star[day]
     return speed, squeal_, day + 17_000, rh_day[day], train
 
@@ -60,7 +63,8 @@ def test_alpha_beta_from_the_probit_invert_the_threshold():
     a, b = passfit.alpha_beta_of(c, SD_SPEED, 0.6, -0.0022)
     h = np.array([0.0, 50.0, 100.0])
     midpoint = -(c[0] + c[2] * h) / c[1]
-    assert np.allclose(probability.threshold_speed_kmh(0.6 - 0.0022 * h, a, b, SD_SPEED),
+    model = models.PAPER_MODEL.replace(alpha=float(a), beta=float(b), sd_speed_kmh=SD_SPEED)
+    assert np.allclose(models.threshold_speed_kmh(0.6 - 0.0022 * h, model),
                        midpoint)
 
 
