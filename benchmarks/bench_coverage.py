@@ -40,11 +40,13 @@ from pathlib import Path
 
 import pandas as pd
 
-from squeal.studies import coverage
+from squeal.studies import coverage, synthetic
 
 
 def _one_site(args):
     k, site, design, n_days, n_campaigns, seed, fixed = args
+    print(f"site {site}: {n_campaigns} campaigns of {n_days} days, speeds per "
+          f"{design.speed_per}", file=sys.stderr, flush=True)
     study = coverage.interval_study(design, n_days, n_campaigns, seed + k * n_campaigns,
                                     fixed_block_days=fixed)
     return study.assign(site=site)
@@ -62,14 +64,20 @@ def main(argv=None) -> int:
                    "(the diagnosis; interval fixed<DAYS>)")
     p.add_argument("--pooled", action="store_true",
                    help="the pooled fit's beta instead (campaigns = networks)")
-    p.add_argument("--results", type=Path, help="write the coverage table as CSV")
+    p.add_argument("--speed-per", choices=synthetic.SPEED_MODES,
+                   default=synthetic.CampaignDesign().speed_per,
+                   help="the generator's speed mode (default: %(default)s)")
+    p.add_argument("--results", type=Path,
+                   help="write the coverage table as CSV (rows of other speed modes and "
+                        "campaign lengths already in the file are kept)")
     args = p.parse_args(argv)
     start = time.perf_counter()
+    base = synthetic.CampaignDesign(speed_per=args.speed_per)
     if args.pooled:
-        return _pooled(args, start)
+        return _pooled(args, start, base)
     jobs = [(k, site, design, n_days, args.campaigns, args.seed, tuple(args.fixed_blocks))
             for k, (site, (design, n_days)) in enumerate(
-                coverage.site_designs(args.sites, 0, args.years).items())]
+                coverage.site_designs(args.sites, 0, args.years, base).items())]
     if args.workers > 1:
         with ProcessPoolExecutor(args.workers) as pool:
             parts = list(pool.map(_one_site, jobs))
@@ -85,22 +93,29 @@ def main(argv=None) -> int:
         print(pooled.round(4).to_string())
     print(f"\n{len(study)} fits in {seconds:.0f} s", file=sys.stderr)
     if args.results:
-        args.results.parent.mkdir(parents=True, exist_ok=True)
-        table.assign(years=args.years).round(5).to_csv(args.results, lineterminator="\n")
+        _write(args.results, table.assign(years=args.years, speed_per=args.speed_per)
+               .round(5).reset_index())
     return 0
 
 
-def _pooled(args, start) -> int:
-    study = coverage.pooled_interval_study(args.campaigns, args.sites, 0, args.years, args.seed)
+def _write(path: Path, table: pd.DataFrame) -> None:
+    """``table`` into the CSV at ``path``, replacing the rows of its speed mode and length."""
+    old = pd.read_csv(path) if path.exists() else None
+    path.parent.mkdir(parents=True, exist_ok=True)
+    coverage.merge_results(old, table).to_csv(path, index=False, lineterminator="\n")
+
+
+def _pooled(args, start, base) -> int:
+    study = coverage.pooled_interval_study(args.campaigns, args.sites, 0, args.years, args.seed,
+                                           base=base)
     table = coverage.pooled_coverage_table(study)
     seconds = time.perf_counter() - start
     with pd.option_context("display.width", 200, "display.max_columns", 30):
         print(table.round(4).to_string())
     print(f"\n{len(study)} pooled fits in {seconds:.0f} s", file=sys.stderr)
     if args.results:
-        args.results.parent.mkdir(parents=True, exist_ok=True)
-        table.assign(years=args.years, n_sites=args.sites).round(5).to_csv(
-            args.results, lineterminator="\n")
+        _write(args.results, table.assign(years=args.years, n_sites=args.sites,
+                                          speed_per=args.speed_per).round(5).reset_index())
     return 0
 
 

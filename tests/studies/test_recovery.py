@@ -35,20 +35,6 @@ def test_scaled_scatter_design_multiplies_only_the_scatter_terms():
                                                     DESIGN.mean_speed_kmh)
 
 
-def test_r2_falls_as_the_friction_scatter_grows():
-    table = recovery.r2_scatter_sensitivity(DESIGN, [1, 8], n_campaigns=4, n_days=365,
-                                            kappa=KAPPA, seed=50)
-    assert list(table.columns) == ["scale", "median", "p05", "p95"]
-    assert table["median"].iloc[1] < table["median"].iloc[0]
-    assert np.all(table["p05"] <= table["median"]) and np.all(table["median"] <= table["p95"])
-
-
-def test_scale_where_median_falls_to():
-    table = pd.DataFrame({"scale": [1.0, 2.0, 4.0], "median": [0.95, 0.9, 0.5]})
-    assert recovery.scale_where_median_falls_to(table, 0.7) == pytest.approx(3.0)
-    assert recovery.scale_where_median_falls_to(table, 0.2) is None
-
-
 def test_interval_widening_is_the_median_width_ratio():
     runs = pd.DataFrame({"method": ["bins"] * 3, "beta_lo": [0, 0, 0], "beta_hi": [2, 3, 4],
                          "beta_lo_days": [0, 0, 0], "beta_hi_days": [1, 1, 1]})

@@ -38,13 +38,15 @@ COVERAGE_COLUMNS = (
     "block_days_median", "persistence_c_median", "persistence_phi_median")
 
 
-def site_designs(n_sites: int = 3, seed: int = 0, years: float = 3.0) -> dict:
+def site_designs(n_sites: int = 3, seed: int = 0, years: float = 3.0,
+                 base: synthetic.CampaignDesign | None = None) -> dict:
     """``{site: (CampaignDesign, n_days)}`` of the synthetic network ``squeal simulate --sites
-    n_sites --seed seed --years years`` writes (its campaign seeds are not used here)."""
+    n_sites --seed seed --years years`` writes (its campaign seeds are not used here); ``base``
+    sets everything the sites do not vary (e.g. the speed mode)."""
     from squeal.studies import network
 
     return {site: (design, synthetic.n_days_of_years(years, design))
-            for site, _, design in network.network_sites(n_sites, seed)}
+            for site, _, design in network.network_sites(n_sites, seed, base=base)}
 
 
 def interval_study(design: synthetic.CampaignDesign, n_days: int, n_campaigns: int,
@@ -122,12 +124,14 @@ def fixed_block_fit(days: pd.DataFrame, fit: fitting.SquealFit, block_days: int)
 
 
 def network_interval_study(n_campaigns: int, n_sites: int = 3, network_seed: int = 0,
-                           years: float = 3.0, seed: int = 0, **kwargs) -> pd.DataFrame:
-    """:func:`interval_study` for every site design of :func:`site_designs`, with a ``site``
-    column (site k's campaigns use seeds ``seed + k n_campaigns``, ...)."""
+                           years: float = 3.0, seed: int = 0,
+                           base: synthetic.CampaignDesign | None = None,
+                           **kwargs) -> pd.DataFrame:
+    """:func:`interval_study` for every site design of :func:`site_designs` (of ``base``), with
+    a ``site`` column (site k's campaigns use seeds ``seed + k n_campaigns``, ...)."""
     parts = []
     for k, (site, (design, n_days)) in enumerate(
-            site_designs(n_sites, network_seed, years).items()):
+            site_designs(n_sites, network_seed, years, base).items()):
         part = interval_study(design, n_days, n_campaigns, seed + k * n_campaigns, **kwargs)
         parts.append(part.assign(site=site))
     return pd.concat(parts, ignore_index=True)
@@ -183,13 +187,46 @@ def pooled_coverage(table: pd.DataFrame) -> pd.DataFrame:
 RESULTS_CSV = ("benchmarks", "results", "coverage.csv")
 
 
-def load_results(path=None) -> pd.DataFrame:
-    """The committed coverage table (:data:`RESULTS_CSV` under the repository, or ``path``),
-    indexed by (years, site, method, interval)."""
+def load_results(path=None, speed_per: str | None = None) -> pd.DataFrame:
+    """The committed coverage table (:data:`RESULTS_CSV` under the repository, or ``path``)
+    of the campaigns whose speeds were drawn per ``speed_per`` (default: the generator's
+    default mode), indexed by (years, site, method, interval)."""
+    table = _rows_of_mode(_read_results(path, RESULTS_CSV), speed_per)
+    return table.set_index(["years", "site", "method", "interval"]).sort_index()
+
+
+def _read_results(path, default) -> pd.DataFrame:
+    """A committed results table; rows written before the speed mode was recorded were per
+    axle pass (the generator had no other mode)."""
     from squeal import paths
 
-    table = pd.read_csv(path or paths.ROOT.joinpath(*RESULTS_CSV))
-    return table.set_index(["years", "site", "method", "interval"]).sort_index()
+    table = pd.read_csv(path or paths.ROOT.joinpath(*default))
+    if "speed_per" not in table.columns:
+        table["speed_per"] = "axle"
+    table["speed_per"] = table["speed_per"].fillna("axle")
+    return table
+
+
+def _rows_of_mode(table: pd.DataFrame, speed_per: str | None) -> pd.DataFrame:
+    mode = speed_per or synthetic.CampaignDesign().speed_per
+    rows = table[table["speed_per"] == mode]
+    if rows.empty:
+        raise SquealError(f"no committed coverage results for speeds drawn per {mode}")
+    return rows.drop(columns="speed_per")
+
+
+def merge_results(old: pd.DataFrame | None, new: pd.DataFrame,
+                  keys=("speed_per", "years")) -> pd.DataFrame:
+    """``new`` rows in place of the rows of ``old`` with the same ``keys`` (a benchmark run
+    replaces its own earlier results and keeps the others')."""
+    if old is None or old.empty:
+        return new
+    if "speed_per" not in old.columns:
+        old = old.assign(speed_per="axle")
+    old = old.assign(speed_per=old["speed_per"].fillna("axle"))
+    done = pd.MultiIndex.from_frame(new[list(keys)].drop_duplicates())
+    keep = ~pd.MultiIndex.from_frame(old[list(keys)]).isin(done)
+    return pd.concat([old[keep], new], ignore_index=True)
 
 
 def results_table(table: pd.DataFrame, years: float) -> pd.DataFrame:
@@ -206,7 +243,8 @@ def results_table(table: pd.DataFrame, years: float) -> pd.DataFrame:
 
 
 def pooled_interval_study(n_campaigns: int, n_sites: int = 3, network_seed: int = 0,
-                          years: float = 3.0, seed: int = 0, intervals=None) -> pd.DataFrame:
+                          years: float = 3.0, seed: int = 0, intervals=None,
+                          base: synthetic.CampaignDesign | None = None) -> pd.DataFrame:
     """The coverage of the POOLED fit's beta (:func:`squeal.stats.pooled.fit_pooled`, common beta,
     one alpha per site) on ``n_campaigns`` SYNTHETIC networks of the site designs of
     :func:`site_designs` (those of ``squeal simulate --sites n_sites``), by each interval kind
@@ -221,7 +259,7 @@ def pooled_interval_study(n_campaigns: int, n_sites: int = 3, network_seed: int 
     from squeal.stats import pooled
 
     intervals = intervals or pooled.INTERVALS
-    designs = site_designs(n_sites, network_seed, years)
+    designs = site_designs(n_sites, network_seed, years, base)
     sites = list(designs)
     kappa = {s: float(models.speed_ratio_kappa(d.mean_speed_kmh, d.sd_speed_kmh))
              for s, (d, _) in designs.items()}
@@ -272,11 +310,12 @@ def pooled_coverage_table(study: pd.DataFrame) -> pd.DataFrame:
 POOLED_RESULTS_CSV = ("benchmarks", "results", "coverage_pooled.csv")
 
 
-def load_pooled_results(path=None) -> pd.DataFrame:
-    """The committed pooled coverage table (:data:`POOLED_RESULTS_CSV`), indexed by interval."""
-    from squeal import paths
-
-    return pd.read_csv(path or paths.ROOT.joinpath(*POOLED_RESULTS_CSV)).set_index("interval")
+def load_pooled_results(path=None, speed_per: str | None = None) -> pd.DataFrame:
+    """The committed pooled coverage table (:data:`POOLED_RESULTS_CSV`) of the networks whose
+    speeds were drawn per ``speed_per`` (default: the generator's default), indexed by
+    interval."""
+    return _rows_of_mode(_read_results(path, POOLED_RESULTS_CSV), speed_per).set_index(
+        "interval")
 
 
 def calibration_table(table: pd.DataFrame, years: float) -> pd.DataFrame:

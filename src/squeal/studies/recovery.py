@@ -7,9 +7,8 @@ how often their intervals cover the reference (:func:`parameter_recovery`,
 :func:`recovery_summary`). Two references are used in the book: the generating values, and the
 *large-campaign limit* -- what the closed form of eq (16) converges to when fitted to the
 generator's expected daily counts (:func:`large_campaign_limit`), which isolates the intervals
-from the bias that the generator's truncated speed law puts into the closed form. And it asks
-which R^2 such campaigns produce as the day-to-day friction scatter grows
-(:func:`r2_scatter_sensitivity`). Every campaign here is SYNTHETIC.
+from the bias that the generator's truncated speed law puts into the closed form. (Which R^2
+such campaigns produce: :mod:`squeal.studies.r2study`.) Every campaign here is SYNTHETIC.
 
 :func:`closed_form_target` computes that limit without simulating: by quadrature over the
 generator's distribution of days (its seasonal humidity climate, the rain, contamination, rail
@@ -234,46 +233,6 @@ def scaled_scatter_design(design: synthetic.CampaignDesign,
     """The generator with every day-to-day friction scatter term (:data:`SCATTER_FIELDS`)
     multiplied by ``scale``."""
     return dataclasses.replace(design, **{f: scale * getattr(design, f) for f in SCATTER_FIELDS})
-
-
-@memo.memoize
-def r2_scatter_sensitivity(design: synthetic.CampaignDesign, scales: Sequence[float],
-                           n_campaigns: int, n_days: int, kappa: float, seed: int,
-                           quantiles=(0.05, 0.95)) -> pd.DataFrame:
-    """R^2 (Pearson, bins fit) of synthetic campaigns as the friction scatter is multiplied.
-
-    For each scale, ``n_campaigns`` campaigns of ``n_days`` (seeds ``seed``, ...; without dates,
-    as only R^2 is wanted) of :func:`scaled_scatter_design`. Returns one row per scale:
-    ``scale``, ``median``, ``p05``, ``p95`` (the quantiles of R^2 over campaigns).
-    """
-    rows = []
-    for scale in scales:
-        d = scaled_scatter_design(design, scale)
-        rec = parameter_recovery(
-            lambda s, d=d: campaign_days(s, n_days, design=d, dates=False),
-            n_campaigns, kappa, seed=seed, methods=("bins",))
-        r2 = rec["r2_pearson"]
-        rows.append({"scale": float(scale), "median": float(r2.median()),
-                     "p05": float(r2.quantile(quantiles[0])),
-                     "p95": float(r2.quantile(quantiles[1]))})
-    return pd.DataFrame(rows)
-
-
-def scale_where_median_falls_to(sensitivity: pd.DataFrame, r2: float) -> float | None:
-    """The scatter multiple at which the median R^2 of :func:`r2_scatter_sensitivity` first
-    falls to ``r2`` (linear interpolation between the scales tried); None if it does not.
-
-    >>> table = pd.DataFrame({"scale": [1.0, 2.0, 3.0], "median": [0.99, 0.95, 0.85]})
-    >>> scale_where_median_falls_to(table, 0.87)
-    2.8
-    """
-    medians = sensitivity["median"].to_numpy(float)
-    scales = sensitivity["scale"].to_numpy(float)
-    crossing = np.flatnonzero((medians[:-1] > r2) & (medians[1:] <= r2))
-    if not len(crossing):
-        return None
-    i = crossing[0]
-    return float(np.interp(r2, medians[[i + 1, i]], scales[[i + 1, i]]))
 
 
 #: Gauss-Hermite nodes per normal variable in :func:`expected_daily_probability`.
