@@ -15,7 +15,7 @@ from scipy import stats
 from squeal import models
 from squeal.errors import SquealError
 from squeal.stats import fitting, humiditybins, jackknife
-from squeal.studies import recovery
+from squeal.studies import recovery, synthetic
 
 KAPPA = float(models.speed_ratio_kappa(37.2, 14.3))
 ALPHA, BETA = 1.19, -1.20
@@ -467,3 +467,18 @@ def test_month_index_and_day_offsets_of_datetime64_are_those_of_pandas(dates):
                                   jackknife.calendar_month_index(as_text))
     np.testing.assert_array_equal(jackknife.day_offsets(as_dates),
                                   jackknife.day_offsets(as_text))
+
+
+def test_mle_starts_again_when_the_bins_estimate_is_far_from_the_maximum():
+    """A one-year per-train campaign whose two wettest days squealed a lot: its bins estimate
+    (beta about -32) is so far from the likelihood's maximum that Fisher scoring from it ran
+    away (a singular information, then a traceback); from the constant rate it converges."""
+    from squeal.studies import coverage
+
+    design, n_days = coverage.site_designs(
+        3, 0, 1.0, synthetic.CampaignDesign(speed_per="train"))["S01"]
+    days = synthetic.simulate_days(108, n_days, design=design)
+    assert fitting.fit_squeal_model(days, KAPPA, method="bins", interval="days").beta < -20
+    for interval in fitting.INTERVALS:
+        fit = fitting.fit_squeal_model(days, KAPPA, method="mle", interval=interval)
+        assert -4.0 < fit.beta < -1.0 and fit.interval == interval

@@ -464,7 +464,15 @@ def _fit_mle(days, kappa, mu_intercept, mu_slope, start):
     exog = SQRT2 * np.column_stack([np.ones_like(mu), mu])
     offset = -SQRT2 * kappa
     fit = probit.quasi_binomial_fit(exog, n_passes, n_squeal, offset, start)
-    return fit if fit is not None else probit.glm_fit(exog, n_passes, n_squeal, offset, start)
+    if fit is not None:
+        return fit
+    # The bins estimate can lie far from the likelihood's maximum (a bin of two days that
+    # happened to squeal a lot), where the scoring steps run away; the log-likelihood is
+    # concave, so start again from the constant rate (beta = 0), then try the GLM from there.
+    rate = np.clip(n_squeal.sum() / n_passes.sum(), 1e-12, 1.0 - 1e-12)
+    flat = np.array([float(ndtri(rate)) / SQRT2 + kappa, 0.0])
+    fit = probit.quasi_binomial_fit(exog, n_passes, n_squeal, offset, flat)
+    return fit if fit is not None else probit.glm_fit(exog, n_passes, n_squeal, offset, flat)
 
 
 def normal_interval(estimate: float, variance: float, quantile: float):

@@ -327,8 +327,14 @@ def bins_fit_estimates(rh_d, p_d, bin_d, group_d, n_bins, kappa, mu_intercept, m
             residual = (ndtr(eta) - p) * use
             dp = SQRT2 * models.standard_normal_pdf(eta) * use
             jac = np.stack([dp, dp * mu], axis=-1)
-            step = -np.linalg.solve(np.einsum("gki,gkj->gij", jac, jac),
-                                    np.einsum("gki,gk->gi", jac, residual)[:, :, None])[:, :, 0]
+            normal = np.einsum("gki,gkj->gij", jac, jac)
+            # a group whose steps ran away (a singular system) is refitted on its own below
+            solvable = np.abs(np.linalg.det(normal)) > 0
+            step = np.zeros_like(estimates)
+            step[solvable] = -np.linalg.solve(
+                normal[solvable],
+                np.einsum("gki,gk->gi", jac, residual)[solvable][:, :, None])[:, :, 0]
+            step[~solvable] = np.nan
             estimates = np.where(settled[:, None], estimates, estimates + step)
             settled |= np.all(np.abs(step) < 1e-12, axis=1)
             if settled.all():
@@ -353,8 +359,11 @@ def mle_fit_estimates(mu_d, n_d, y_d, group_d, kappa, theta, iterations: int = 8
     n_groups = int(group_d.max()) + 1
     x = SQRT2 * np.column_stack([np.ones_like(mu_d), mu_d])
     keep = group_d[None, :] != np.arange(n_groups)[:, None]  # row g: every day but month g's
-    estimates, last_step = probit.fisher_scoring(x, n_d, y_d, -SQRT2 * kappa, theta, keep,
-                                                 iterations, fits_at_once=months_at_once)
+    try:
+        estimates, last_step = probit.fisher_scoring(x, n_d, y_d, -SQRT2 * kappa, theta, keep,
+                                                     iterations, fits_at_once=months_at_once)
+    except np.linalg.LinAlgError:  # a refit's information became singular: none to report
+        return None
     return estimates if last_step < 1e-8 else None
 
 
