@@ -1,85 +1,77 @@
 """A site's passes and weather read for the pass-level fit (``squeal fit --method passes``).
 
-:func:`fit_site_passes` reads the files with the checks of ``squeal days`` (the same one-line
-errors naming file, line and column), keeps the passes on days with humidity, takes each pass's
-train from a ``train_id`` column when the file has one for every pass, and fits
+:func:`fit_site_passes` reads the files through the one read path of a site
+(:func:`squeal.io.daytable.load_site`: the same checks and one-line errors naming file, line and
+column as ``squeal days``), keeps the passes on days with humidity, takes each pass's train
+from a ``train_id`` column when every file has one for every pass, and fits
 :func:`squeal.stats.passfit.fit_passes`. A campaign of ``squeal simulate`` (its ``truth.json``
 beside the passes) is reported with its generating values and the fit's target: SYNTHETIC data.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-import pandas as pd
 
 from squeal.errors import SquealError
-from squeal.paper import paper_value
+from squeal.io import daytable, manifest
+from squeal.models import PAPER_MODEL
+from squeal.stats import speedthreshold
 from squeal.stats.passfit import INTERVALS, PassFit, fit_passes
 
 
-def train_keys(source, good: np.ndarray):
-    """Each good pass's ``train_id`` (as text) from the passes file, or None when the file has
-    no such column or a good pass has none (then each pass counts on its own day)."""
+def train_keys(sources, good: np.ndarray):
+    """Each good pass's train (``train_id`` as text, prefixed by its file's position so that
+    two files' ids never merge), or None when a file has no such column or a good pass has
+    none (then each pass counts on its own day)."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     from squeal.io import tables
 
-    if "train_id" not in source.columns:
+    parts = []
+    for k, source in enumerate(sources):
+        if "train_id" not in source.columns:
+            return None
+        if "train_id" in source.table.column_names:
+            column = tables.as_array(source.table["train_id"])
+        else:  # a Parquet file read for the required columns only
+            column = tables.as_array(pq.read_table(source.path, columns=["train_id"])["train_id"])
+        parts.append(pa.compute.binary_join_element_wise(
+            pa.array([f"{k}:"] * len(column)), column.cast(pa.string()), ""))
+    keys = pa.concat_arrays(parts) if parts else pa.array([], pa.string())
+    if len(keys) != len(good):
         return None
-    if "train_id" in source.table.column_names:
-        column = tables.as_array(source.table["train_id"])
-    else:  # a Parquet file read for the required columns only
-        column = tables.as_array(pq.read_table(source.path, columns=["train_id"])["train_id"])
-    values = column.filter(good) if not good.all() else column
+    values = keys.filter(pa.array(good))
     if values.null_count:
         return None
-    keys = np.asarray(values.cast("string").to_numpy(zero_copy_only=False), dtype=object)
-    if np.any(keys == ""):
-        return None
-    return keys
+    out = np.asarray(values.to_numpy(zero_copy_only=False), dtype=object)
+    return None if np.any(np.char.endswith(out.astype(str), ":")) else out
 
 
 def fit_site_passes(passes_path, weather_path, tz: str | None = None, lenient: bool = False,
                     rejects_path=None, max_speed_kmh: float | None = None,
-                    mu_intercept: float = paper_value("mu_intercept"),
-                    mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
-                    interval: str = "block") -> tuple[PassFit, dict]:
-    """Read a site's passes and weather (the checks of ``squeal days``) and fit alpha and beta
-    from the passes on days with humidity (:func:`fit_passes`). Returns the fit and the
-    account ``{"n_passes_read", "n_passes_without_weather"}``. A campaign of ``squeal
-    simulate`` (its ``truth.json`` beside the passes) is reported with its generating values
-    and target."""
-    from squeal.io import daytable, manifest, passes, tables, weather
-
-    options = {} if max_speed_kmh is None else {"max_speed_kmh": max_speed_kmh}
+                    mu_intercept: float = PAPER_MODEL.mu_intercept,
+                    mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
+                    interval: str = "block", reading=None) -> tuple[PassFit, dict]:
+    """Read a site's passes and weather and fit alpha and beta from the passes on days with
+    humidity (:func:`squeal.stats.passfit.fit_passes`). Returns the fit and the account
+    ``{"n_passes_read", "n_passes_without_weather"}``. ``tz``, ``lenient``, ``rejects_path``,
+    ``max_speed_kmh`` and ``reading`` are as for :func:`squeal.io.daytable.load_site`."""
     if interval not in INTERVALS:  # before reading: a typo costs no read
         raise SquealError(f"unknown interval {interval!r}; choose one of {', '.join(INTERVALS)}")
-    weather_paths = ([weather_path] if isinstance(weather_path, (str, Path))
-                     else list(weather_path))
-    expected_rows = manifest.verify_inputs(passes_path, weather_paths)
-    arrays = passes.validated_passes(passes_path, tz, lenient, **options)
-    if expected_rows is not None and expected_rows != arrays.n_read:
-        raise SquealError(f"{passes_path}: {arrays.n_read} rows read but its campaign manifest "
-                          f"lists {expected_rows}")
-    humid = weather.read_weather(weather_paths, tz, lenient)
-    if rejects_path is not None:
-        rejected = tables.rejects_table(arrays.rejects)
-        daytable.write_rejects(pd.concat([rejected, humid.rejects], ignore_index=True),
-                               rejects_path)
-    dates = pd.DatetimeIndex(humid.days["date"]).normalize()
-    lookup = pd.Series(humid.days["rh_percent"].to_numpy(float),
-                       index=(dates - pd.Timestamp("1970-01-01")).days)
-    rh = lookup.reindex(np.asarray(arrays.day)).to_numpy(float)
+    options = {} if max_speed_kmh is None else {"max_speed_kmh": max_speed_kmh}
+    site = daytable.load_site(passes_path, weather_path, tz, lenient, rejects_path,
+                              reading=reading, **options)
+    arrays = site.passes
+    rh = speedthreshold.rh_of_each_pass(arrays.day, site.table.days)
     has = np.isfinite(rh)
     if not has.any():
         raise SquealError(f"{passes_path}: no pass falls on a day with weather")
-    keys = train_keys(arrays.source, arrays.good)
-    truth = manifest.truth_beside(passes_path)
+    keys = train_keys(arrays.sources or [arrays.source], arrays.good)
     fit = fit_passes(arrays.speed_kmh[has], arrays.squeal[has], arrays.day[has], rh[has],
                      None if keys is None else keys[has], mu_intercept,
-                     mu_slope_per_rh_percent, interval, truth=_truth_values(truth))
+                     mu_slope_per_rh_percent, interval,
+                     truth=_truth_values(manifest.truth_beside(passes_path)))
     return fit, {"n_passes_read": int(arrays.n_read),
                  "n_passes_without_weather": int((~has).sum())}
 

@@ -85,7 +85,8 @@ def run_fit_passes(args) -> int:
     fit, account = sitepasses.fit_site_passes(
         args.passes, args.weather, tz=args.tz, lenient=args.lenient, rejects_path=args.rejects,
         max_speed_kmh=args.max_speed_kmh, mu_intercept=args.mu0,
-        mu_slope_per_rh_percent=args.mu1, interval=args.interval)
+        mu_slope_per_rh_percent=args.mu1, interval=args.interval,
+        reading=options.reading(args))
     if args.json:
         out = fit.as_dict()
         out.update(account)

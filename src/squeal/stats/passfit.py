@@ -49,8 +49,7 @@ from scipy import stats
 from scipy.special import log_ndtr, ndtr, ndtri
 
 from squeal.errors import SquealError
-from squeal.models import SQRT2
-from squeal.paper import paper_value
+from squeal.models import PAPER_MODEL, SQRT2
 from squeal.results import Field, Reported, Summary, Table, field_table, field_values
 from squeal.stats import jackknife
 
@@ -81,8 +80,9 @@ class PassFit(Reported):
         a jackknife, the normal law for ``interval`` "days").
     interval, se_method : str
         The interval kind and how it was made, in words.
-    n_blocks, block_days : int
-        Groups of the jackknife (0 for "days") and the chosen block length [days] ("block").
+    n_blocks, block_days, last_block_days : int
+        Groups of the jackknife (0 for "days"), the chosen block length and the length of the
+        last block [days] ("block"; else 0).
     persistence_c, persistence_phi : float
         The persistence of the days' influence on beta behind the block ("block" only).
     se_independent_passes : tuple of float
@@ -114,6 +114,7 @@ class PassFit(Reported):
     se_method: str
     n_blocks: int
     block_days: int
+    last_block_days: int
     persistence_c: float
     persistence_phi: float
     se_independent_passes: tuple
@@ -396,8 +397,8 @@ def train_start_day(day, train) -> np.ndarray:
 
 
 def fit_passes(speed_kmh, squeal, day, rh_percent, train=None,
-               mu_intercept: float = paper_value("mu_intercept"),
-               mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+               mu_intercept: float = PAPER_MODEL.mu_intercept,
+               mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                interval: str = "block", confidence: float = jackknife.CONFIDENCE,
                truth: dict | None = None) -> PassFit:
     """Fit alpha and beta of eq (16) from each pass's speed (module docstring).
@@ -427,8 +428,8 @@ def fit_passes(speed_kmh, squeal, day, rh_percent, train=None,
 
 
 def fit_passes_intervals(speed_kmh, squeal, day, rh_percent, train=None,
-                         mu_intercept: float = paper_value("mu_intercept"),
-                         mu_slope_per_rh_percent: float = paper_value("mu_slope_per_rh_percent"),
+                         mu_intercept: float = PAPER_MODEL.mu_intercept,
+                         mu_slope_per_rh_percent: float = PAPER_MODEL.mu_slope_per_rh_percent,
                          intervals=INTERVALS, confidence: float = jackknife.CONFIDENCE,
                          truth: dict | None = None) -> dict[str, PassFit]:
     """:func:`fit_passes` with each interval kind of ``intervals``, the probit fitted once:
@@ -505,6 +506,7 @@ def fit_passes_intervals(speed_kmh, squeal, day, rh_percent, train=None,
             covariance=covariance, alpha_ci=cis[0], beta_ci=cis[1], interval=interval,
             se_method=words, n_blocks=int(n_groups),
             block_days=0 if block is None else int(block.block_days),
+            last_block_days=0 if block is None else int(block.last_block_days),
             persistence_c=math.nan if block is None else float(block.c),
             persistence_phi=math.nan if block is None else float(block.phi), **common)
     return out
