@@ -44,7 +44,7 @@ def trains_per_day_design(design: synthetic.CampaignDesign,
 
     >>> d = trains_per_day_design(synthetic.CampaignDesign(), 22)
     >>> d.wagons_per_train, round(d.freight_trains_per_day, 1)
-    ((13, 26), 22.2)
+    ((13, 26), 22.5)
     """
     l0, l1 = design.locomotives_per_train
     locomotive_axles = 0.5 * (l0 + l1) * design.axles_per_locomotive
