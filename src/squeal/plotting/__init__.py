@@ -14,6 +14,7 @@ family of figures; every public name is importable from here (``squeal.plotting.
 - :mod:`squeal.plotting.criterion` -- the probabilistic criterion (Figure 4, Monte Carlo, the
   shape of X, the P(H) line);
 - :mod:`squeal.plotting.field_fit` -- the field fit (Figures 5-7, R^2 of campaigns);
+- :mod:`squeal.plotting.trains` -- the R^2 of campaigns that run trains;
 - :mod:`squeal.plotting.network` -- a network fit (a panel per site, the pooled beta);
 - :mod:`squeal.plotting.beyond` -- beyond the paper (calibration, RH at the rail).
 """
@@ -72,6 +73,7 @@ from squeal.plotting.style import (
     use_book_style,
 )
 from squeal.plotting.tables import book_table
+from squeal.plotting.trains import plot_r2_trains
 
 __all__ = [
     "BOOK_COLUMN_PX",
@@ -112,6 +114,7 @@ __all__ = [
     "plot_pooled_beta",
     "plot_probability_vs_humidity",
     "plot_r2_distribution",
+    "plot_r2_trains",
     "plot_site_fit",
     "plot_slip_velocity_triangle",
     "plot_squeal_events_vs_humidity",
