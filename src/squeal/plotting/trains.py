@@ -47,7 +47,7 @@ def plot_r2_trains(r2_by_campaign: dict, sensitivities: dict, r2_paper: float,
     ax.set_xlim(0.0, 1.0)
     ax.set_xlabel("R² (squared correlation of bin means and model) [-]")
     ax.set_ylabel("Share of campaigns at or below [-]")
-    ax.legend(loc="upper left", fontsize=8, frameon=True, framealpha=0.9, edgecolor="none")
+    ax.legend(loc="upper left", fontsize=9, frameon=True, framealpha=0.9, edgecolor="none")
     ax.set_title("(a) R² of synthetic campaigns", loc="left")
     letters = "bcdefgh"
     for k, (title, (table, xlabel, log_x)) in enumerate(sensitivities.items()):
@@ -63,7 +63,7 @@ def plot_r2_trains(r2_by_campaign: dict, sensitivities: dict, r2_paper: float,
         ax.set_ylabel(f"R² of {years:g}-year campaigns [-]")
         ax.set_title(f"({letters[k]}) {title}", loc="left")
         if k == 0:
-            ax.legend(loc="lower right", fontsize=8)
+            ax.legend(loc="lower right", fontsize=9)
     for ax in axes[n:]:
         ax.set_visible(False)
     if synthetic:
