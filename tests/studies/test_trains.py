@@ -130,7 +130,9 @@ def test_the_same_seed_gives_the_same_files_and_the_manifest_says_how(tmp_path):
 
 
 @pytest.mark.parametrize("args, fragment", [
-    (("--speed-per", "axle", "--within-train-sd-kmh", "3"), "need --speed-per train"),
+    (("--speed-per", "axle", "--within-train-sd-kmh", "3"), "needs --speed-per train"),
+    (("--speed-per", "axle", "--within-train-sd-kmh", "2.0"), "needs --speed-per train"),
+    (("--speed-per", "axle", "--train-propensity-sd", "0"), "needs --speed-per train"),
     (("--speed-per", "train", "--within-train-sd-kmh", "20"), "less than the speed law"),
     (("--speed-per", "train", "--within-train-sd-kmh", "-1"), "must be >= 0"),
     (("--speed-per", "wagon"), "invalid choice"),

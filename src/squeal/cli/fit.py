@@ -72,16 +72,7 @@ def run_fit_passes(args) -> int:
     """``squeal fit --method passes``: :func:`squeal.analysis.sitepasses.fit_site_passes` on
     one site."""
     from squeal.analysis import sitepasses
-    from squeal.errors import SquealError
 
-    if options.network_mode(args):
-        raise SquealError("fit: --method passes reads one site's passes file; --by site, "
-                          "--engine duckdb/dask, --sites and a passes folder are for the bins "
-                          "and mle fits")
-    for given, name in ((args.plot, "--plot"), (args.holdout_from, "--holdout-from")):
-        if given is not None:
-            raise SquealError(f"fit: {name} is for the bins and mle fits, not --method passes")
-    options.check_site_options(args, [("--rejects", args.rejects)])
     fit, account = sitepasses.fit_site_passes(
         args.passes, args.weather, tz=args.tz, lenient=args.lenient, rejects_path=args.rejects,
         max_speed_kmh=args.max_speed_kmh, mu_intercept=args.mu0,

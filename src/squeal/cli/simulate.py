@@ -51,13 +51,9 @@ def add_simulate(subparsers) -> None:
 
 
 def campaign_design(args):
-    """The generator's design of the speed options (refused where they do not apply)."""
+    """The generator's design of the speed options (values it cannot use refused)."""
     from squeal.studies import speedlaw, synthetic
 
-    if args.speed_per == "axle" and (args.within_train_sd_kmh != 2.0
-                                     or args.train_propensity_sd != 0.0):
-        raise SquealError("simulate: --within-train-sd-kmh and --train-propensity-sd need "
-                          "--speed-per train")
     try:
         design = synthetic.CampaignDesign(speed_per=args.speed_per,
                                           within_train_sd_kmh=args.within_train_sd_kmh,

@@ -60,6 +60,10 @@ def _by_site(args) -> bool:
     return args.by == "site"
 
 
+def _passes_method(args) -> bool:
+    return args.method == "passes"
+
+
 def _network_folder(args) -> bool:
     """``--passes`` is one folder of ``site=<id>`` folders (a network's layout)."""
     from squeal.io.inputs import specs_of
@@ -108,6 +112,11 @@ FIT_RULES = (
     Rule("holdout_from", options.network_mode,
          "fits and scores one site's files; it does not combine with --by site, "
          "--engine duckdb/dask or a folder of site=<id> folders"),
+    *(Rule(o, _passes_method, "is for the bins and mle fits, not --method passes")
+      for o in ("plot", "holdout_from")),
+    Rule("method", lambda a: _passes_method(a) and options.network_mode(a),
+         "passes reads one site's passes file; --by site, --engine duckdb/dask, --sites and a "
+         "folder of site=<id> folders are for the bins and mle fits"),
 )
 CHECK_SPEED_RULES = (
     *LENIENT_RULES, *ONE_SITE_RULES,
@@ -121,6 +130,9 @@ SIMULATE_RULES = (
          "csv does not combine with --sites (a network's passes are Parquet)"),
     Rule("weather", lambda a: a.sites is not None and a.weather != "daily",
          "half-hourly does not combine with --sites (a network's weather is daily)"),
+    *(Rule(o, lambda a: a.speed_per == "axle", "needs --speed-per train (a spread about "
+                                               "each train's own speed)")
+      for o in ("within_train_sd_kmh", "train_propensity_sd")),
 )
 #: Each subcommand's rules, checked in order (the first that fires is the message).
 RULES: dict[str, tuple[Rule, ...]] = {
