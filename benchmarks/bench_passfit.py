@@ -11,8 +11,11 @@ converges to (:func:`squeal.studies.recovery.passes_target`,
 :func:`squeal.studies.recovery.closed_form_target`). Scored by
 :func:`squeal.studies.coverage.passes_coverage_table`.
 
-    .venv/bin/python benchmarks/bench_passfit.py --campaigns 200 \\
-        --results benchmarks/results/passfit.csv
+    nice -n 10 .venv/bin/python benchmarks/bench_passfit.py --campaigns 200 \\
+        --results benchmarks/results/passfit.csv --runs benchmarks/results/passfit_runs.csv
+
+``--runs`` appends one row naming the run's machine state: the date (UTC), the commit measured,
+the one-minute load average at the start and the end, the CPUs, wall and CPU time.
 
 K is fixed before the run (200: a Monte Carlo standard error of 1.5 points at 95 %).
 Deterministic: the same arguments give the same table.
@@ -23,6 +26,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -70,12 +75,15 @@ def main(argv=None) -> int:
     p.add_argument("--years", type=float, default=3.0)
     p.add_argument("--within-train-sd-kmh", type=float, default=2.0)
     p.add_argument("--results", type=Path, help="write the per-campaign rows as CSV")
+    p.add_argument("--runs", type=Path, help="append the run's machine state as a CSV row")
     args = p.parse_args(argv)
     design = dataclasses.replace(synthetic.CampaignDesign(), speed_per="train",
                                  within_train_sd_kmh=args.within_train_sd_kmh)
     n_days = synthetic.n_days_of_years(args.years, design)
     targets = {"passes": recovery.passes_target(design, n_days),
                "mle": recovery.closed_form_target(design, n_days, "mle")}
+    when = time.strftime("%Y-%m-%dT%H:%MZ", time.gmtime())
+    load_start, cpu_start = os.getloadavg()[0], time.process_time()
     start = time.perf_counter()
     rows = []
     for k, seed in enumerate(range(args.seed, args.seed + args.campaigns)):
@@ -93,8 +101,34 @@ def main(argv=None) -> int:
     if args.results:
         args.results.parent.mkdir(parents=True, exist_ok=True)
         frame.round(6).to_csv(args.results, index=False, lineterminator="\n")
-    print(f"\n{len(frame)} fits in {time.perf_counter() - start:.0f} s", file=sys.stderr)
+    wall = time.perf_counter() - start
+    if args.runs:
+        run = pd.DataFrame([{
+            "when_utc": when, "commit": commit(), "campaigns": args.campaigns,
+            "first_seed": args.seed, "years": args.years,
+            "within_train_sd_kmh": args.within_train_sd_kmh, "wall_s": round(wall, 1),
+            "cpu_s": round(time.process_time() - cpu_start, 1),
+            "load_1min_start": round(load_start, 1),
+            "load_1min_end": round(os.getloadavg()[0], 1), "cpus": os.cpu_count(),
+            "niceness": os.nice(0)}])
+        args.runs.parent.mkdir(parents=True, exist_ok=True)
+        run.to_csv(args.runs, mode="a", header=not args.runs.exists(), index=False,
+                   lineterminator="\n")
+    print(f"\n{len(frame)} fits in {wall:.0f} s", file=sys.stderr)
     return 0
+
+
+def commit() -> str:
+    """The measured commit (short hash; ``+dirty`` when the work tree has changes)."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, text=True,
+                              capture_output=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=root, text=True, capture_output=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
 
 
 if __name__ == "__main__":
