@@ -254,7 +254,7 @@ def plot_r2_distribution(r2_by_campaign: dict, sensitivity, r2_paper: float,
         Label -> array of R^2 (bins fit, Pearson) over synthetic campaigns, drawn as histograms
         of 1 - R^2 on a log axis (panel a).
     sensitivity : pandas.DataFrame
-        :func:`squeal.studies.recovery.r2_scatter_sensitivity`: ``scale``, ``median``, ``p05``,
+        :func:`squeal.studies.r2study.r2_scatter_sensitivity`: ``scale``, ``median``, ``p05``,
         ``p95`` (panel b).
     r2_paper, r2_standin : float
         The paper's R^2 and the stand-in's, drawn as lines.
