@@ -40,6 +40,7 @@ FIGURE_SOURCES = {
     "fig_simple_model": "other", "fig_eq16_family": "other", "fig_sensitivity": "other",
     "fig_field_fit": "synthetic", "fig_friction_humidity": "other",
     "fig_field_days": "synthetic", "fig_r2_distribution": "synthetic",
+    "fig_r2_trains": "synthetic",
     "fig_significance": "synthetic",
     # Part II
     "fig_rivals": "synthetic", "fig_calibration": "synthetic",

@@ -18,7 +18,9 @@ from squeal.stats import fitting, jackknife
 from squeal.studies import campaign_files, synthetic
 
 SMALL = {"standin_years": 1, "n_recovery": 6, "n_recovery_1y": 6, "n_sensitivity": 4,
-         "scatter_scales": [1, 6], "n_pseudo_days": 1500}
+         "scatter_scales": [1, 6], "n_pseudo_days": 1500, "n_trains_sensitivity": 4,
+         "trains_per_day_levels": [3, 44], "within_train_levels": [0, 8],
+         "train_scatter_scales": [0, 2]}
 
 
 @pytest.fixture(scope="module")
@@ -121,7 +123,7 @@ def test_recovery_and_r2_summaries_are_sane(glued):
 @pytest.mark.chapter
 def test_figures_of_the_stand_in_are_marked_synthetic_inside_the_figure(glued):
     records = glued_figure_records("field-fit")
-    for name in ("fig_field_days", "fig_field_fit", "fig_r2_distribution"):
+    for name in ("fig_field_days", "fig_field_fit", "fig_r2_distribution", "fig_r2_trains"):
         assert records[name]["synthetic"] is True, name
     assert records["fig_friction_humidity"]["synthetic"] is False  # eq (14), not stand-in data
 
@@ -137,3 +139,33 @@ def test_levels_are_the_fits_constant(glued):
                         100 * math.sqrt(jackknife.CONFIDENCE * (1 - jackknife.CONFIDENCE) / n))
     table = coverage.results_table(coverage.load_results(), 3.0)
     assert glued["network_coverage_mc_se"] == table.xs("block", level=1)["β ± [%]"].max()
+
+
+@pytest.mark.chapter
+def test_r2_with_one_speed_per_train_is_the_library_study_of_the_same_seeds(glued):
+    import dataclasses
+
+    from squeal.studies import r2study
+
+    design = synthetic.CampaignDesign()
+    kappa = synthetic.truth_parameters(design)["kappa"]
+    for mode in ("axle", "train"):
+        r2 = r2study.r2_of_campaigns(dataclasses.replace(design, speed_per=mode),
+                                     SMALL["n_recovery"], 365, kappa, 1000)
+        assert math.isclose(glued[f"r2_median_{mode}"], float(np.median(r2)))
+        assert math.isclose(glued[f"r2_at_least_paper_{mode}"],
+                            100 * r2study.share_at_least(r2, 0.87))
+    # the explanation: per train a day's fraction scatters far more about its probability
+    assert glued["within_day_variance_ratio"] > 10.0
+    assert glued["within_day_share_axle"] < glued["within_day_share_train"] <= 100.0
+    assert glued["r2_tpd_value_first"] == 3.0 and glued["r2_tpd_value_last"] == 44.0
+    assert glued["tpd_direction"] == ("rises" if glued["r2_tpd_last"] > glued["r2_tpd_first"]
+                                      else "falls")
+    assert glued["within_direction"] == ("rises" if glued["r2_within_last"]
+                                         > glued["r2_within_first"] else "falls")
+    assert glued["scatter_needed_train"].startswith(("None: ", "About ", "More than "))
+    assert glued["standin_speed_mode"] == ("draws every axle's speed on its own"
+                                           if design.speed_per == "axle"
+                                           else "runs one speed per train")
+    assert "Figure" in glued["fig_r2_trains"]
+

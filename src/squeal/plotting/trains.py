@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
-from squeal.plotting.style import mark_synthetic
+from squeal.plotting.style import label_panels, mark_synthetic
 
 
 def plot_r2_trains(r2_by_campaign: dict, sensitivities: dict, r2_paper: float,
@@ -45,11 +46,11 @@ def plot_r2_trains(r2_by_campaign: dict, sensitivities: dict, r2_paper: float,
     ax.axvline(r2_paper, color="0.2", linestyle="--", label=f"paper: R² = {r2_paper:.2f}")
     ax.axvline(r2_standin, color="C3", linestyle=":", label="the stand-in")
     ax.set_xlim(0.0, 1.0)
+    ax.set_ylim(0.0, 1.02)
     ax.set_xlabel("R² (squared correlation of bin means and model) [-]")
     ax.set_ylabel("Share of campaigns at or below [-]")
     ax.legend(loc="upper left", fontsize=9, frameon=True, framealpha=0.9, edgecolor="none")
-    ax.set_title("(a) R² of synthetic campaigns", loc="left")
-    letters = "bcdefgh"
+    ax.set_title("R² of synthetic campaigns", loc="left")
     for k, (title, (table, xlabel, log_x)) in enumerate(sensitivities.items()):
         ax = axes[k + 1]
         x = table["value"].to_numpy(float)
@@ -58,14 +59,17 @@ def plot_r2_trains(r2_by_campaign: dict, sensitivities: dict, r2_paper: float,
         ax.axhline(r2_paper, color="0.2", linestyle="--", label=f"paper: R² = {r2_paper:.2f}")
         if log_x:
             ax.set_xscale("log")
+            ax.set_xticks(x, [f"{v:g}" for v in x])
+            ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_ylim(0.0, 1.0)
         ax.set_xlabel(xlabel)
         ax.set_ylabel(f"R² of {years:g}-year campaigns [-]")
-        ax.set_title(f"({letters[k]}) {title}", loc="left")
+        ax.set_title(title, loc="left")
         if k == 0:
             ax.legend(loc="lower right", fontsize=9)
     for ax in axes[n:]:
         ax.set_visible(False)
+    label_panels(axes[:n])
     if synthetic:
         for ax in axes[:n]:
             mark_synthetic(ax)
