@@ -220,6 +220,17 @@ def test_committed_study_supports_the_default_interval():
         assert block["ellipse [%]"] < block["joint region [%]"]
 
 
+def test_committed_study_with_one_speed_per_train_supports_the_default_interval():
+    """Campaigns with one speed per train (benchmarks/results/coverage.csv, its rows of
+    ``speed_per`` train): the default block jackknife still covers alpha, beta and the joint
+    region within 3 Monte Carlo standard errors of 95 %, for both fits."""
+    table = coverage.results_table(coverage.load_results(speed_per="train"), 3.0)
+    for m in fitting.METHODS:
+        block = table.loc[(m, fitting.DEFAULT_INTERVAL)]
+        for what in ("α", "β", "joint region"):
+            assert abs(block[f"{what} [%]"] - 95.0) < 3 * block[f"{what} ± [%]"], (m, what)
+
+
 @pytest.fixture(scope="module")
 def small_network():
     from squeal.studies import network
