@@ -169,3 +169,21 @@ def test_r2_with_one_speed_per_train_is_the_library_study_of_the_same_seeds(glue
                                            else "runs one speed per train")
     assert "Figure" in glued["fig_r2_trains"]
 
+
+@pytest.mark.chapter
+def test_pass_level_numbers_are_the_committed_study(glued):
+    from squeal.studies import coverage
+
+    study = coverage.load_passes_results()
+    table = coverage.passes_coverage_table(study)
+    widths = coverage.width_ratio_summary(study)
+    assert glued["pass_campaigns"] == table.loc[("passes", "block"), "n_campaigns"] >= 200
+    assert math.isclose(glued["beta_cov_passes_pass_study"],
+                        100 * table.loc[("passes", "block"), "beta_coverage"])
+    assert math.isclose(glued["width_ratio_median"], widths.loc["block", "ratio_median"])
+    assert glued["width_ratio_p05"] <= glued["width_ratio_median"] <= glued["width_ratio_p95"]
+    row = table.loc[("passes", "block")]
+    z = (row["beta_coverage"] - jackknife.CONFIDENCE) / row["beta_coverage_mc_se"]
+    assert glued["pass_coverage_reading"].startswith(
+        "within" if abs(z) < 1 else "short of" if z < 0 else "above")
+    assert math.isclose(glued["pass_se_over_sd"], row["beta_se_median"] / row["beta_sd"])
