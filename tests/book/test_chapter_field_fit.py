@@ -121,7 +121,7 @@ def test_recovery_and_r2_summaries_are_sane(glued):
 @pytest.mark.chapter
 def test_figures_of_the_stand_in_are_marked_synthetic_inside_the_figure(glued):
     records = glued_figure_records("field-fit")
-    for name in ("fig_field_days", "fig_field_fit", "fig_r2_distribution"):
+    for name in ("fig_field_days", "fig_field_fit", "fig_r2_distribution", "fig_r2_trains"):
         assert records[name]["synthetic"] is True, name
     assert records["fig_friction_humidity"]["synthetic"] is False  # eq (14), not stand-in data
 
@@ -137,3 +137,53 @@ def test_levels_are_the_fits_constant(glued):
                         100 * math.sqrt(jackknife.CONFIDENCE * (1 - jackknife.CONFIDENCE) / n))
     table = coverage.results_table(coverage.load_results(), 3.0)
     assert glued["network_coverage_mc_se"] == table.xs("block", level=1)["β ± [%]"].max()
+
+
+@pytest.mark.chapter
+def test_r2_with_one_speed_per_train_is_the_library_study_of_the_same_seeds(glued):
+    import dataclasses
+
+    from squeal.studies import r2study
+
+    design = synthetic.CampaignDesign()
+    kappa = synthetic.truth_parameters(design)["kappa"]
+    for mode in ("axle", "train"):
+        r2 = r2study.r2_of_campaigns(dataclasses.replace(design, speed_per=mode),
+                                     BOOK["n_recovery"], glued["n_days"], kappa,
+                                     BOOK["recovery_seed"])
+        assert math.isclose(glued[f"r2_median_{mode}"], float(np.median(r2)))
+        assert math.isclose(glued[f"r2_at_least_paper_{mode}"],
+                            100 * r2study.share_at_least(r2, 0.87))
+    # the explanation: per train a day's fraction scatters far more about its probability
+    assert glued["within_day_variance_ratio"] > 10.0
+    assert glued["within_day_share_axle"] < glued["within_day_share_train"] <= 100.0
+    assert glued["r2_tpd_value_first"] == BOOK["trains_per_day_levels"][0]
+    assert glued["r2_tpd_value_last"] == BOOK["trains_per_day_levels"][-1]
+    assert glued["tpd_direction"] == ("rises" if glued["r2_tpd_last"] > glued["r2_tpd_first"]
+                                      else "falls")
+    assert glued["within_direction"] == ("rises" if glued["r2_within_last"]
+                                         > glued["r2_within_first"] else "falls")
+    assert glued["scatter_needed_train"].startswith(("None: ", "About ", "More than "))
+    assert glued["standin_speed_mode"] == ("draws every axle's speed on its own"
+                                           if design.speed_per == "axle"
+                                           else "runs one speed per train")
+    assert "Figure" in glued["fig_r2_trains"]
+
+
+@pytest.mark.chapter
+def test_pass_level_numbers_are_the_committed_study(glued):
+    from squeal.studies import coverage
+
+    study = coverage.load_passes_results()
+    table = coverage.passes_coverage_table(study)
+    widths = coverage.width_ratio_summary(study)
+    assert glued["pass_campaigns"] == table.loc[("passes", "block"), "n_campaigns"] >= 200
+    assert math.isclose(glued["beta_cov_passes_pass_study"],
+                        100 * table.loc[("passes", "block"), "beta_coverage"])
+    assert math.isclose(glued["width_ratio_median"], widths.loc["block", "ratio_median"])
+    assert glued["width_ratio_p05"] <= glued["width_ratio_median"] <= glued["width_ratio_p95"]
+    row = table.loc[("passes", "block")]
+    z = (row["beta_coverage"] - jackknife.CONFIDENCE) / row["beta_coverage_mc_se"]
+    assert glued["pass_coverage_reading"].startswith(
+        "within" if abs(z) < 1 else "short of" if z < 0 else "above")
+    assert math.isclose(glued["pass_se_over_sd"], row["beta_se_median"] / row["beta_sd"])
