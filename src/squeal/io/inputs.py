@@ -36,6 +36,11 @@ class InputPaths(str):
         obj.specs = specs
         return obj
 
+    def __getnewargs__(self):
+        """A copy or a pickle is made from the paths, not from the joined text (which
+        :meth:`__new__` would read as a sequence of one-character paths)."""
+        return (self.specs,)
+
 
 def specs_of(paths) -> tuple[str, ...]:
     """The paths in ``paths``: an :class:`InputPaths`, one path, or a sequence of paths."""
