@@ -140,7 +140,8 @@ def _hm_day(day="01", month="03"):
 
 @pytest.mark.parametrize("clock", ["2019,03,01,24,00", "2019,03,01,25,00", "2019,03,01,99,00",
                                    "2019,03,01,-1,00", "2019,03,01,12,60", "2019,02,30,12,00",
-                                   "2019,03,01,12.5,00"])
+                                   "2019,03,01,12.5,00", "2019,03,01,1e1,00",
+                                   "2019,03,01,+5,00", "2019,03,01,12.0,00"])
 def test_impossible_bom_clock_fields_are_refused(tmp_path, run, clock):
     passes = write(tmp_path, "p.csv", PASSES)
     write(tmp_path, "hm.txt", _hm(_hm_day() + [(clock, "2019,03,01,10,00", 60)]))

@@ -376,7 +376,11 @@ def _clock(table: pd.DataFrame, i0: int, skip: np.ndarray):
                     & (values[:, 2] <= 31) & (values[:, 3] >= 0) & (values[:, 3] <= 23)
                     & (values[:, 4] >= 0) & (values[:, 4] <= 59)
                     & (values[:, 0] >= YEAR_RANGE[0]) & (values[:, 0] <= YEAR_RANGE[1]))
-    ok = whole & in_range & ~skip
+    # digits only: "1e1", "+5" or "12.0" are numbers but no clock field the Bureau writes
+    digits = table.iloc[:, i0:i0 + 5].apply(
+        lambda c: c.astype(str).str.strip().str.fullmatch(r"[0-9]+").fillna(False)).to_numpy(
+        bool).all(axis=1)
+    ok = whole & in_range & digits & ~skip
     when = pd.to_datetime(parts.where(pd.Series(ok, index=parts.index), axis=0),
                           errors="coerce")
     bad = ~skip & when.isna().to_numpy()
