@@ -496,3 +496,34 @@ def test_a_networks_sub_daily_weather_follows_the_one_rule(tmp_path):
     weather.write_text("site,timestamp,rh_percent\n" + readings + "A,1970-01-01T13:00:00Z,61\n")
     with pytest.raises(InputError, match="w.csv:6: column rh_percent: two readings at"):
         engines.load_network_days(tmp_path / "passes", [weather], tz="UTC")
+
+
+def test_a_networks_sub_daily_tables_split_at_midnight_utc_keep_every_reading(tmp_path):
+    # site,timestamp,rh_percent in two tables cut at 2019-03-01T00:00Z: local day 2019-03-01
+    # of a +10:00 site has 10 readings in the first and 14 in the second, 24 together.
+    from squeal.io import engines
+
+    folder = tmp_path / "passes" / "site=A"
+    folder.mkdir(parents=True)
+    stamps = pa.array(np.array(["2019-02-28T02", "2019-03-01T02", "2019-03-02T02"],
+                               dtype="datetime64[s]"), pa.timestamp("s", "UTC"))
+    pq.write_table(pa.table({"timestamp": stamps, "speed_kmh": [30.0, 31.0, 32.0],
+                             "squeal": [False, True, False]}), folder / "p.parquet")
+    hours = np.arange(np.datetime64("2019-02-27T00", "h"), np.datetime64("2019-03-03T00", "h"))
+    rows = [f"A,{t}:00:00Z,{50 + i % 24}\n" for i, t in enumerate(hours)]
+    cut = int(np.flatnonzero(hours == np.datetime64("2019-03-01T00", "h"))[0])
+    header = "site,timestamp,rh_percent\n"
+    whole, feb, mar = (tmp_path / n for n in ("all.csv", "feb.csv", "mar.csv"))
+    whole.write_text(header + "".join(rows))
+    feb.write_text(header + "".join(rows[:cut]))
+    mar.write_text(header + "".join(rows[cut:]))
+    one = engines.load_network_days(tmp_path / "passes", [whole], tz="+10:00")
+    two = engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00")
+    assert two.days.equals(one.days) and len(two.days) == 3  # was: 2019-03-01 without weather
+    low = engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00",
+                                    min_readings=1)  # was: "weather files disagree"
+    assert low.days["rh_percent"].tolist()[1:] == one.days["rh_percent"].tolist()[1:]
+    mar.write_text(header + "A,2019-02-28T23:00:00Z,10\n" + "".join(rows[cut:]))
+    with pytest.raises(InputError, match=r"mar.csv:2: column rh_percent: two readings at .* "
+                                         r"\(73 on .*feb.csv line 49, 10 here\)"):
+        engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00")

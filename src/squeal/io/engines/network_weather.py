@@ -96,7 +96,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
         frame = pd.DataFrame({"date": (tables.EPOCH + day[usable]).astype("datetime64[ns]"),
                               "rh_percent": rh[usable]})
         before = len(source.rejects)
-        n_merged, too_few, notes = 0, np.zeros(0), ()
+        n_merged, too_few, notes, kept = 0, np.zeros(0), (), None
         if daily:
             frame["line"] = (source.locations(usable) if usable.size
                              else np.zeros(0, np.int64))
@@ -109,7 +109,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
                 hour=np.mod(wall[usable], tables.NS_PER_DAY) / 3.6e12, rh=rh[usable],
                 line=source.locations(usable) if usable.size else np.zeros(0, np.int64),
                 when=[shown(int(i)) for i in usable], comparable=~twice[usable])
-            frame, n_merged, too_few, _ = humidity.sub_daily_means(
+            frame, n_merged, too_few, kept = humidity.sub_daily_means(
                 path, readings, lenient, min_readings, source.rejects)
             notes = (humidity.too_few_note(too_few, min_readings),) if too_few.size else ()
         unused = int((good & mine & np.isnan(rh)).sum())
@@ -120,7 +120,7 @@ def read_site_weather(path, zone_of, lenient: bool = False,
             n_rows_unused=unused,
             rejects=tables.rejects_table(source.rejects[before:]), notes=notes,
             n_repeats_merged=n_merged, n_clipped=int((clipped & good & mine).sum()),
-            n_days_too_few=int(too_few.size))
+            n_days_too_few=int(too_few.size), readings=kept)
     return NetworkWeather(by_site=by_site, source_format="daily" if daily else "sub-daily",
                           n_rows_read=n + len(source.skipped_lines), n_rows_unused=n_unused,
                           rejects=tables.rejects_table(source.rejects))
@@ -163,7 +163,7 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
         if len(paths) == 1:
             return read_site_weather(paths[0], zone_of, lenient, min_readings)
         return _merged([(p, read_site_weather(p, zone_of, lenient, min_readings))
-                        for p in paths], lenient)
+                        for p in paths], lenient, min_readings)
     if any(with_site):
         plain = paths[with_site.index(False)]
         raise InputError(plain, "no 'site' column, while other --weather tables have one "
@@ -179,10 +179,14 @@ def read_network_weather(paths: Sequence, sites: Sequence[str], zone_of,
                           rejects=w.rejects)
 
 
-def _merged(parts: list[tuple[Path, NetworkWeather]], lenient: bool) -> NetworkWeather:
+def _merged(parts: list[tuple[Path, NetworkWeather]], lenient: bool,
+            min_readings: int = DEFAULT_MIN_READINGS) -> NetworkWeather:
     """Several weather tables with a ``site`` column (e.g. one per year) as one: per site, a
     date two tables give with different RH is a conflict (as for one site's files,
-    :func:`squeal.io.tables.check_daily_duplicates`); identical repeats are merged."""
+    :func:`squeal.io.tables.check_daily_duplicates`); identical repeats are merged. Sub-daily
+    tables: each site's readings of all tables are averaged per local day together (a day
+    split over two tables keeps every reading; a reading repeated in another table follows the
+    one rule for repeats, :mod:`squeal.io.humidity`)."""
     by_site: dict[str, humidity.DailyHumidity] = {}
     extra: list = []  # lenient: the conflicting dates, one reject per table
     for site in sorted({s for _, part in parts for s in part.by_site}):
@@ -190,23 +194,36 @@ def _merged(parts: list[tuple[Path, NetworkWeather]], lenient: bool) -> NetworkW
         if len(mine) == 1:
             by_site[site] = mine[0][1]
             continue
-        frames = [d.days.assign(line=np.nan, file=str(p)) for p, d in mine]
         rejects = [tuple(r) for _, d in mine for r in d.rejects.itertuples(index=False)]
         before = len(rejects)
-        try:
-            days = tables.check_daily_duplicates(None, pd.concat(frames, ignore_index=True),
-                                                 lenient, rejects)
-        except InputError:
-            raise
-        except SquealError as err:
-            raise SquealError(f"site {site}: {err}") from None
+        n_merged = sum(d.n_repeats_merged for _, d in mine)
+        if all(d.readings is not None for _, d in mine):  # sub-daily: a day's readings together
+            kept, n_cross = humidity.resolve_repeats(
+                None, humidity.Readings.concat([(p, d.readings) for p, d in mine]), lenient,
+                rejects)
+            days, too_few = humidity.daily_means(kept, min_readings)
+            n_merged += n_cross
+            n_too_few = int(too_few.size)
+            notes = (humidity.too_few_note(too_few, min_readings),) if n_too_few else ()
+        else:
+            frames = [d.days.assign(line=np.nan, file=str(p)) for p, d in mine]
+            try:
+                days = tables.check_daily_duplicates(
+                    None, pd.concat(frames, ignore_index=True), lenient, rejects)
+            except InputError:
+                raise
+            except SquealError as err:
+                raise SquealError(f"site {site}: {err}") from None
+            n_too_few = sum(d.n_days_too_few for _, d in mine)
+            notes = tuple(dict.fromkeys(n for _, d in mine for n in d.notes))
         extra += rejects[before:]
         by_site[site] = humidity.DailyHumidity(
             days=days.sort_values("date")[["date", "rh_percent"]].reset_index(drop=True),
             source_format=mine[0][1].source_format,
             n_rows_read=sum(d.n_rows_read for _, d in mine),
             n_rows_unused=sum(d.n_rows_unused for _, d in mine),
-            rejects=tables.rejects_table(rejects))
+            rejects=tables.rejects_table(rejects), notes=notes, n_repeats_merged=n_merged,
+            n_clipped=sum(d.n_clipped for _, d in mine), n_days_too_few=n_too_few)
     frames = [part.rejects for _, part in parts if len(part.rejects)]
     if extra:
         frames.append(tables.rejects_table(extra))
