@@ -527,3 +527,27 @@ def test_a_networks_sub_daily_tables_split_at_midnight_utc_keep_every_reading(tm
     with pytest.raises(InputError, match=r"mar.csv:2: column rh_percent: two readings at .* "
                                          r"\(73 on .*feb.csv line 49, 10 here\)"):
         engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00")
+
+
+@pytest.mark.parametrize("passes, out", [
+    ("d", "d/days.csv"), ("d", "d/sub/r.csv"), ("d/*.csv", "d/days.csv"),
+    ("d/p*.csv", "d/p-days.csv")])
+def test_an_output_a_later_run_would_read_as_passes_is_refused(tmp_path, run, passes, out):
+    (tmp_path / "d" / "sub").mkdir(parents=True)
+    (tmp_path / "d" / "p.csv").write_text("timestamp,speed_kmh,squeal\n"
+                                          "2019-03-01T09:00:00+10:00,30,0\n")
+    (tmp_path / "w.csv").write_text("date,rh_percent\n2019-03-01,50\n")
+    line = error_line(run("days", "--passes", passes, "--weather", "w.csv", "--out", out))
+    assert f"--out {out}" in line and ("inside the passes folder" in line
+                                       or "matches the pattern --passes" in line)
+    assert sorted(p.name for p in (tmp_path / "d").rglob("*")) == ["p.csv", "sub"]
+    status, _, _ = run("days", "--passes", passes, "--weather", "w.csv", "--out", "days.csv")
+    assert status == 0
+
+
+def test_an_output_a_weather_pattern_names_is_refused(run, tmp_path):
+    (tmp_path / "p.csv").write_text("timestamp,speed_kmh,squeal\n"
+                                    "2019-03-01T09:00:00+10:00,30,0\n")
+    (tmp_path / "w1.csv").write_text("date,rh_percent\n2019-03-01,50\n")
+    assert "--out w2.csv matches the pattern --weather w*.csv" in error_line(
+        run("days", "--passes", "p.csv", "--weather", "w*.csv", "--out", "w2.csv"))

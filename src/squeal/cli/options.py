@@ -8,6 +8,7 @@ eq 14) and of the outputs against every input live here once.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 
 from squeal import models
@@ -263,7 +264,8 @@ def check_model_options(args) -> None:
 def check_site_outputs(args, outputs, extra_inputs=()) -> None:
     """Before anything is read: refuse an output (``(option, path)`` pairs) that is an input
     (passes, weather, the campaign's truth.json), another output, or cannot be a file
-    (:func:`squeal.io.safeio.check_outputs`)."""
+    (:func:`squeal.io.safeio.check_outputs`), or that a later run would read as data: inside
+    a ``--passes`` folder, or named by a ``--passes``/``--weather`` pattern."""
     from pathlib import Path
 
     from squeal.io import safeio
@@ -286,6 +288,28 @@ def check_site_outputs(args, outputs, extra_inputs=()) -> None:
         if truth.is_file():
             inputs.append(("(campaign manifest)", truth))
     safeio.check_outputs(inputs, outputs)
+    _refuse_outputs_a_later_run_reads(args, outputs)
+
+
+def _refuse_outputs_a_later_run_reads(args, outputs) -> None:
+    """An output inside a ``--passes`` folder, or that a ``--passes``/``--weather`` pattern
+    names, would be read as data by the next run with the same command line (as a network's
+    outputs inside its folders are refused, :func:`refuse_outputs_inside`)."""
+    import fnmatch
+    import os
+
+    from squeal.io.inputs import specs_of
+
+    for spec in specs_of(args.passes):
+        refuse_outputs_inside("passes", spec, outputs)
+    for option, specs in (("--passes", specs_of(args.passes)), ("--weather", args.weather)):
+        for spec in specs:
+            if not any(c in spec for c in "*?["):
+                continue
+            for label, p in outputs:
+                if p is not None and fnmatch.fnmatch(os.path.normpath(p), os.path.normpath(spec)):
+                    raise SquealError(f"{label} {p} matches the pattern {option} {spec}: a "
+                                      "later run would read it as data; choose another name")
 
 
 def check_campaign_output(args):
@@ -332,3 +356,34 @@ def network_mode(args) -> bool:
     folder = len(specs) == 1 and Path(specs[0]).is_dir()
     return (args.by == "site" or args.engine in ("duckdb", "dask") or args.sites is not None
             or (folder and any(Path(specs[0]).glob("site=*"))))
+
+
+def refuse_outputs_inside(what: str, folder, outputs) -> None:
+    """An output inside the passes folder (or a weather folder) would be read as passes (or
+    weather) by the next run; an output that is a hard link to a file in it would be its
+    input."""
+    import os
+    from pathlib import Path
+
+    if not Path(folder).is_dir():
+        return
+    root = os.path.realpath(folder)
+    for label, p in outputs:
+        if p is None:
+            continue
+        if os.path.realpath(p).startswith(root + os.sep):
+            raise SquealError(f"{label} {p} is inside the {what} folder {folder}: choose a "
+                              "file outside it")
+        try:
+            st = os.stat(p)
+        except OSError:
+            continue
+        if st.st_nlink > 1:  # a hard link: compare with every file of the folder
+            for dirpath, _, names in os.walk(root):
+                for name in names:
+                    q = os.path.join(dirpath, name)
+                    with contextlib.suppress(OSError):
+                        if os.path.samestat(st, os.stat(q)):
+                            raise SquealError(f"{label} {p} is the input {q} (a hard link "
+                                              f"into the {what} folder): refusing to "
+                                              "overwrite it (choose another file name)")

@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import sys
 
 from squeal.cli import options, output
@@ -17,13 +16,9 @@ def check_network_options(args, outputs) -> None:
     the passes or a weather folder, and no more local Dask workers than
     :func:`max_local_workers`."""
     extra = [("--sites", args.sites)] if args.sites else []
-    options.check_site_outputs(args, outputs, extra_inputs=extra)
-    from squeal.io.inputs import specs_of
-
-    for p in specs_of(args.passes):
-        refuse_outputs_inside("passes", p, outputs)
+    options.check_site_outputs(args, outputs, extra_inputs=extra)  # the passes folder too
     for w in args.weather:
-        refuse_outputs_inside("weather", w, outputs)
+        options.refuse_outputs_inside("weather", w, outputs)
     if args.workers and args.workers > max_local_workers():
         raise SquealError(f"{args.command}: --workers {args.workers} is more than "
                           f"{max_local_workers()} local worker processes (4 per CPU); for "
@@ -53,37 +48,6 @@ def max_local_workers() -> int:
     import os
 
     return 4 * (os.cpu_count() or 1)
-
-
-def refuse_outputs_inside(what: str, folder, outputs) -> None:
-    """An output inside the passes folder (or a weather folder) would be read as passes (or
-    weather) by the next run; an output that is a hard link to a file in it would be its
-    input."""
-    import os
-    from pathlib import Path
-
-    if not Path(folder).is_dir():
-        return
-    root = os.path.realpath(folder)
-    for label, p in outputs:
-        if p is None:
-            continue
-        if os.path.realpath(p).startswith(root + os.sep):
-            raise SquealError(f"{label} {p} is inside the {what} folder {folder}: choose a "
-                              "file outside it")
-        try:
-            st = os.stat(p)
-        except OSError:
-            continue
-        if st.st_nlink > 1:  # a hard link: compare with every file of the folder
-            for dirpath, _, names in os.walk(root):
-                for name in names:
-                    q = os.path.join(dirpath, name)
-                    with contextlib.suppress(OSError):
-                        if os.path.samestat(st, os.stat(q)):
-                            raise SquealError(f"{label} {p} is the input {q} (a hard link "
-                                              f"into the {what} folder): refusing to "
-                                              "overwrite it (choose another file name)")
 
 
 def run_days_network(args) -> int:
