@@ -551,3 +551,19 @@ def test_an_output_a_weather_pattern_names_is_refused(run, tmp_path):
     (tmp_path / "w1.csv").write_text("date,rh_percent\n2019-03-01,50\n")
     assert "--out w2.csv matches the pattern --weather w*.csv" in error_line(
         run("days", "--passes", "p.csv", "--weather", "w*.csv", "--out", "w2.csv"))
+
+
+@pytest.mark.parametrize("option", [["--weather-tz", "+10:00"], ["--min-readings", "2"]])
+def test_sub_daily_options_with_daily_weather_are_refused_not_ignored(tmp_path, run, option):
+    passes = write(tmp_path, "p.csv", PASSES)
+    daily = write(tmp_path, "w.csv", WEATHER)
+    line = error_line(run("days", "--passes", passes, "--weather", daily, *option))
+    assert line.endswith(f"days: {option[0]} acts on sub-daily readings, and the weather "
+                         "files hold one value a day: drop it")
+    bom_daily = str(Path(__file__).resolve().parents[1] / "fixtures" / "bom_dwo_201907.csv")
+    assert option[0] in error_line(run("days", "--passes", passes, "--weather", bom_daily,
+                                       *option))
+    sub = write(tmp_path, "s.csv", "timestamp,rh_percent\n" + "".join(
+        f"2019-03-02T{h:02d}:00:00+10:00,60\n" for h in range(24)))
+    status, out, _ = run("days", "--passes", passes, "--weather", daily, sub, *option)
+    assert status == 0 and out.splitlines()[1].startswith("2019-03-01,2,1,50,25")

@@ -8,7 +8,9 @@ refusal, each one line (``squeal: error: COMMAND: ...``, exit status 2):
 - **An option the chosen mode would ignore, or two that contradict each other**: the
   :class:`Rule` lists of :data:`RULES`, one per subcommand. A rule fires only for an option the
   user typed (:func:`squeal.cli.parser.given`), so an explicit value equal to the default is
-  caught as well (``--rail-sun-hours 6 18`` with ``--rail-offset-c``).
+  caught as well (``--rail-sun-hours 6 18`` with ``--rail-offset-c``). ``--weather-tz`` and
+  ``--min-readings`` with weather files that hold one value a day (their headers say so) are
+  refused too.
 - **A value no run could use**: the fit options' ranges, the rail-temperature assumption,
   the format files (read as they are parsed), an output whose name gives no table format
   (``.csv``, ``.csv.gz``, ``.parquet``) or plot format, an output that is an input or cannot be
@@ -164,6 +166,26 @@ def _site_checks(args, tables, others=(), plot: str | None = None) -> None:
         raise SquealError(f"{args.command}: {err}") from None
 
 
+def _sub_daily_options(args) -> None:
+    """``--weather-tz`` and ``--min-readings`` act on sub-daily readings: given for weather
+    files that hold one value a day, they would be ignored (read from the files' headers
+    only; a file that cannot be read is left to its reader)."""
+    flags = [f for f in (typed(args, "weather_tz"), typed(args, "min_readings")) if f]
+    if not flags or options.network_mode(args):
+        return
+    from squeal.io.inputs import expand_paths
+    from squeal.io.weather import has_times
+
+    try:
+        files = expand_paths(args.weather, "weather", suffixes=None)
+        if any(has_times(f, getattr(args, "weather_format", None)) for f in files):
+            return
+    except (SquealError, OSError):
+        return
+    raise SquealError(f"{args.command}: {flags[0]} acts on sub-daily readings, and the "
+                      "weather files hold one value a day: drop it")
+
+
 def _days_checks(args) -> None:
     from squeal.cli import days
 
@@ -207,3 +229,5 @@ def validate(args) -> None:
     check = CHECKS.get(args.command)
     if check is not None:
         check(args)
+    if hasattr(args, "min_readings"):
+        _sub_daily_options(args)

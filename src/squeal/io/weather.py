@@ -215,6 +215,18 @@ def date_column(arr: pa.Array, column: str = "date", fmt: str | None = None):
     ]
 
 
+def has_times(path, fmt: WeatherFormat | None = None) -> bool:
+    """Whether a weather file holds readings at times of day (sub-daily: a plain table with a
+    time column, a BoM half-hourly file), rather than one value a day; from its header only."""
+    kind = detect_weather_format(path)
+    if kind != "generic":
+        return kind == "bom-half-hourly"
+    fmt = fmt or WeatherFormat()
+    if fmt.timestamp is not None or fmt.date is not None:
+        return fmt.timestamp is not None
+    return "date" not in column_names(path, "weather")
+
+
 def detect_weather_format(path) -> str:
     """``"bom-daily-observations"``, ``"bom-half-hourly"`` or ``"generic"`` (daily/sub-daily)."""
     path = Path(path)
