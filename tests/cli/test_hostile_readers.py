@@ -567,3 +567,19 @@ def test_sub_daily_options_with_daily_weather_are_refused_not_ignored(tmp_path, 
         f"2019-03-02T{h:02d}:00:00+10:00,60\n" for h in range(24)))
     status, out, _ = run("days", "--passes", passes, "--weather", daily, sub, *option)
     assert status == 0 and out.splitlines()[1].startswith("2019-03-01,2,1,50,25")
+
+
+@pytest.mark.parametrize("second", ["N", "M"])
+def test_a_network_from_two_passes_paths_is_one_line_naming_what_to_give(tmp_path, run,
+                                                                          second):
+    for name in ("N", "M"):
+        (tmp_path / name / "site=A").mkdir(parents=True)
+        pq.write_table(pa.table({"timestamp": pa.array([0], pa.timestamp("s", "UTC")),
+                                 "speed_kmh": [30.0], "squeal": [True]}),
+                       tmp_path / name / "site=A" / "p.parquet")
+    weather = write(tmp_path, "w.csv", "site,date,rh_percent\nA,1970-01-01,50\n")
+    line = error_line(run("days", "--passes", "N", "--passes", second, "--weather", weather,
+                          "--by", "site"))
+    assert line == ("squeal: error: days: --passes names 2 paths; a network is read from "
+                    "one: the folder that holds its site=<id> folders, or one file with a "
+                    "site column")  # was 'N N: passes file not found'

@@ -15,6 +15,13 @@ def check_network_options(args, outputs) -> None:
     options (:mod:`squeal.cli.validate`): no output is an input (``--sites`` too) or inside
     the passes or a weather folder, and no more local Dask workers than
     :func:`max_local_workers`."""
+    from squeal.io.inputs import specs_of
+
+    specs = specs_of(args.passes)
+    if len(specs) > 1:  # the engines read one folder (or one file) as the network
+        raise SquealError(f"{args.command}: --passes names {len(specs)} paths; a network is "
+                          "read from one: the folder that holds its site=<id> folders, or "
+                          "one file with a site column")
     extra = [("--sites", args.sites)] if args.sites else []
     options.check_site_outputs(args, outputs, extra_inputs=extra)  # the passes folder too
     for w in args.weather:
