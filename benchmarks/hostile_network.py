@@ -659,7 +659,8 @@ def _(ws):
     return days_args(ws, weather=["N/weather.csv", "N/weather.csv"])
 
 
-@case("weather: sub-daily, naive, DST overlap in Adelaide", "weather", expect="refuse")
+@case("weather: sub-daily, naive, DST overlap in Adelaide (one date: its day)", "weather",
+      expect="ok")
 def _(ws):
     rows = ["site,timestamp,rh_percent"]
     for d in pd.date_range("2017-01-01", periods=N_DAYS, freq="D"):
@@ -680,10 +681,17 @@ def _(ws):
     return days_args(ws)
 
 
-@case("weather: RH 101 in a site table", "weather", expect="refuse")
+@case("weather: RH 101 in a site table (read as 100)", "weather", expect="ok")
 def _(ws):
     with open(ws / "N/weather.csv", "a") as f:
         f.write("S03,2017-03-30,101\n")
+    return days_args(ws)
+
+
+@case("weather: RH 102.5 in a site table", "weather", expect="refuse")
+def _(ws):
+    with open(ws / "N/weather.csv", "a") as f:
+        f.write("S03,2017-03-30,102.5\n")
     return days_args(ws)
 
 
