@@ -140,7 +140,8 @@ def _hm_day(day="01", month="03"):
 
 @pytest.mark.parametrize("clock", ["2019,03,01,24,00", "2019,03,01,25,00", "2019,03,01,99,00",
                                    "2019,03,01,-1,00", "2019,03,01,12,60", "2019,02,30,12,00",
-                                   "2019,03,01,12.5,00"])
+                                   "2019,03,01,12.5,00", "2019,03,01,1e1,00",
+                                   "2019,03,01,+5,00", "2019,03,01,12.0,00"])
 def test_impossible_bom_clock_fields_are_refused(tmp_path, run, clock):
     passes = write(tmp_path, "p.csv", PASSES)
     write(tmp_path, "hm.txt", _hm(_hm_day() + [(clock, "2019,03,01,10,00", 60)]))
@@ -495,3 +496,90 @@ def test_a_networks_sub_daily_weather_follows_the_one_rule(tmp_path):
     weather.write_text("site,timestamp,rh_percent\n" + readings + "A,1970-01-01T13:00:00Z,61\n")
     with pytest.raises(InputError, match="w.csv:6: column rh_percent: two readings at"):
         engines.load_network_days(tmp_path / "passes", [weather], tz="UTC")
+
+
+def test_a_networks_sub_daily_tables_split_at_midnight_utc_keep_every_reading(tmp_path):
+    # site,timestamp,rh_percent in two tables cut at 2019-03-01T00:00Z: local day 2019-03-01
+    # of a +10:00 site has 10 readings in the first and 14 in the second, 24 together.
+    from squeal.io import engines
+
+    folder = tmp_path / "passes" / "site=A"
+    folder.mkdir(parents=True)
+    stamps = pa.array(np.array(["2019-02-28T02", "2019-03-01T02", "2019-03-02T02"],
+                               dtype="datetime64[s]"), pa.timestamp("s", "UTC"))
+    pq.write_table(pa.table({"timestamp": stamps, "speed_kmh": [30.0, 31.0, 32.0],
+                             "squeal": [False, True, False]}), folder / "p.parquet")
+    hours = np.arange(np.datetime64("2019-02-27T00", "h"), np.datetime64("2019-03-03T00", "h"))
+    rows = [f"A,{t}:00:00Z,{50 + i % 24}\n" for i, t in enumerate(hours)]
+    cut = int(np.flatnonzero(hours == np.datetime64("2019-03-01T00", "h"))[0])
+    header = "site,timestamp,rh_percent\n"
+    whole, feb, mar = (tmp_path / n for n in ("all.csv", "feb.csv", "mar.csv"))
+    whole.write_text(header + "".join(rows))
+    feb.write_text(header + "".join(rows[:cut]))
+    mar.write_text(header + "".join(rows[cut:]))
+    one = engines.load_network_days(tmp_path / "passes", [whole], tz="+10:00")
+    two = engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00")
+    assert two.days.equals(one.days) and len(two.days) == 3  # was: 2019-03-01 without weather
+    low = engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00",
+                                    min_readings=1)  # was: "weather files disagree"
+    assert low.days["rh_percent"].tolist()[1:] == one.days["rh_percent"].tolist()[1:]
+    mar.write_text(header + "A,2019-02-28T23:00:00Z,10\n" + "".join(rows[cut:]))
+    with pytest.raises(InputError, match=r"mar.csv:2: column rh_percent: two readings at .* "
+                                         r"\(73 on .*feb.csv line 49, 10 here\)"):
+        engines.load_network_days(tmp_path / "passes", [feb, mar], tz="+10:00")
+
+
+@pytest.mark.parametrize("passes, out", [
+    ("d", "d/days.csv"), ("d", "d/sub/r.csv"), ("d/*.csv", "d/days.csv"),
+    ("d/p*.csv", "d/p-days.csv")])
+def test_an_output_a_later_run_would_read_as_passes_is_refused(tmp_path, run, passes, out):
+    (tmp_path / "d" / "sub").mkdir(parents=True)
+    (tmp_path / "d" / "p.csv").write_text("timestamp,speed_kmh,squeal\n"
+                                          "2019-03-01T09:00:00+10:00,30,0\n")
+    (tmp_path / "w.csv").write_text("date,rh_percent\n2019-03-01,50\n")
+    line = error_line(run("days", "--passes", passes, "--weather", "w.csv", "--out", out))
+    assert f"--out {out}" in line and ("inside the passes folder" in line
+                                       or "matches the pattern --passes" in line)
+    assert sorted(p.name for p in (tmp_path / "d").rglob("*")) == ["p.csv", "sub"]
+    status, _, _ = run("days", "--passes", passes, "--weather", "w.csv", "--out", "days.csv")
+    assert status == 0
+
+
+def test_an_output_a_weather_pattern_names_is_refused(run, tmp_path):
+    (tmp_path / "p.csv").write_text("timestamp,speed_kmh,squeal\n"
+                                    "2019-03-01T09:00:00+10:00,30,0\n")
+    (tmp_path / "w1.csv").write_text("date,rh_percent\n2019-03-01,50\n")
+    assert "--out w2.csv matches the pattern --weather w*.csv" in error_line(
+        run("days", "--passes", "p.csv", "--weather", "w*.csv", "--out", "w2.csv"))
+
+
+@pytest.mark.parametrize("option", [["--weather-tz", "+10:00"], ["--min-readings", "2"]])
+def test_sub_daily_options_with_daily_weather_are_refused_not_ignored(tmp_path, run, option):
+    passes = write(tmp_path, "p.csv", PASSES)
+    daily = write(tmp_path, "w.csv", WEATHER)
+    line = error_line(run("days", "--passes", passes, "--weather", daily, *option))
+    assert line.endswith(f"days: {option[0]} acts on sub-daily readings, and the weather "
+                         "files hold one value a day: drop it")
+    bom_daily = str(Path(__file__).resolve().parents[1] / "fixtures" / "bom_dwo_201907.csv")
+    assert option[0] in error_line(run("days", "--passes", passes, "--weather", bom_daily,
+                                       *option))
+    sub = write(tmp_path, "s.csv", "timestamp,rh_percent\n" + "".join(
+        f"2019-03-02T{h:02d}:00:00+10:00,60\n" for h in range(24)))
+    status, out, _ = run("days", "--passes", passes, "--weather", daily, sub, *option)
+    assert status == 0 and out.splitlines()[1].startswith("2019-03-01,2,1,50,25")
+
+
+@pytest.mark.parametrize("second", ["N", "M"])
+def test_a_network_from_two_passes_paths_is_one_line_naming_what_to_give(tmp_path, run,
+                                                                          second):
+    for name in ("N", "M"):
+        (tmp_path / name / "site=A").mkdir(parents=True)
+        pq.write_table(pa.table({"timestamp": pa.array([0], pa.timestamp("s", "UTC")),
+                                 "speed_kmh": [30.0], "squeal": [True]}),
+                       tmp_path / name / "site=A" / "p.parquet")
+    weather = write(tmp_path, "w.csv", "site,date,rh_percent\nA,1970-01-01,50\n")
+    line = error_line(run("days", "--passes", "N", "--passes", second, "--weather", weather,
+                          "--by", "site"))
+    assert line == ("squeal: error: days: --passes names 2 paths; a network is read from "
+                    "one: the folder that holds its site=<id> folders, or one file with a "
+                    "site column")  # was 'N N: passes file not found'
