@@ -327,14 +327,7 @@ _METHOD_NAMES = {"bins": "least squares of the bin means, the paper's",
 
 #: The fields of a fit, in the order of ``as_dict()`` (``squeal fit --json``); the bins follow.
 FIT_FIELDS = (
-    Field("method", "method"),
-    Field("alpha", "alpha", ".4f"),
-    Field("beta", "beta", ".4f"),
-    Field("alpha_se", "standard error of alpha", ".4f"),
-    Field("beta_se", "standard error of beta", ".4f"),
-    Field("alpha_ci", "interval of alpha", ".4f"),
-    Field("beta_ci", "interval of beta", ".4f"),
-    Field("corr_alpha_beta", "correlation of alpha and beta estimates", ".4f"),
+    *jackknife.ESTIMATE_FIELDS,
     *jackknife.INTERVAL_FIELDS,
     Field("joint_region", "joint region of (alpha, beta): corners (alpha, beta)", ".4f",
           get=lambda f: f.joint_region.corners()),

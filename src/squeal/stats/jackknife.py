@@ -50,9 +50,23 @@ from squeal.models import SQRT2
 from squeal.results import Field
 from squeal.stats import probit
 
+#: The estimates of alpha and beta with their errors and intervals, first in the result field
+#: lists of the daily fit (:data:`squeal.stats.fitting.FIT_FIELDS`) and the pass-level fit
+#: (:data:`squeal.stats.passfit.PASS_FIT_FIELDS`).
+ESTIMATE_FIELDS = (
+    Field("method", "method"),
+    Field("alpha", "alpha", ".4f"),
+    Field("beta", "beta", ".4f"),
+    Field("alpha_se", "standard error of alpha", ".4f"),
+    Field("beta_se", "standard error of beta", ".4f"),
+    Field("alpha_ci", "interval of alpha", ".4f"),
+    Field("beta_ci", "interval of beta", ".4f"),
+    Field("corr_alpha_beta", "correlation of alpha and beta estimates", ".4f"),
+)
+
 #: How a fit's intervals were made, in the result field lists of the site fit
-# #: (:data:`squeal.stats.fitting.FIT_FIELDS`) and the pooled fit
-# (:data:`squeal.stats.pooled.POOLED_FIELDS`).
+#: (:data:`squeal.stats.fitting.FIT_FIELDS`), the pass-level fit and the pooled fit
+#: (:data:`squeal.stats.pooled.POOLED_FIELDS`).
 INTERVAL_FIELDS = (
     Field("se_method", "how the intervals were made"),
     Field("interval", "interval kind (block, month or days)"),

@@ -240,14 +240,7 @@ SYNTHETIC_NOTE = ("note: these passes were made by 'squeal simulate' (truth.json
 
 #: Every single value of a :class:`PassFit` (``as_dict()`` keys, in order).
 PASS_FIT_FIELDS = (
-    Field("method", "method"),
-    Field("alpha", "alpha", ".4f"),
-    Field("beta", "beta", ".4f"),
-    Field("alpha_se", "standard error of alpha", ".4f"),
-    Field("beta_se", "standard error of beta", ".4f"),
-    Field("alpha_ci", "interval of alpha", ".4f"),
-    Field("beta_ci", "interval of beta", ".4f"),
-    Field("corr_alpha_beta", "correlation of alpha and beta estimates", ".4f"),
+    *jackknife.ESTIMATE_FIELDS,
     *jackknife.INTERVAL_FIELDS,
     Field("persistence_c", "persistent share of the days' influence on beta", ".3f"),
     Field("persistence_phi", "lag-one autocorrelation of that persistent part", ".3f"),
